@@ -1,0 +1,348 @@
+"""Case files: one TOML file fully defines a run. SI units throughout (m, kg, s, Pa).
+
+Reading a case is three steps, all before any heavy work:
+1. TOML syntax (`tomllib`), plus ``--set a.b=value`` overrides on the raw table;
+2. the pydantic schema below: types, ranges, defaults, unknown keys rejected;
+3. cross-field consistency (`tankfsi.consistency`): fill height vs tank height, baffle clearances...
+Any failure raises `CaseError`, whose message names the field, the value and what would be valid.
+Defaults and sources (Table I of the paper) are listed in docs/case-files.md.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import tomli_w
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
+
+from .geometry import Baffle, TankGeometry, order_from_free_surface, uniform_baffle_heights
+from .units import STANDARD_GRAVITY, parse_acceleration
+
+Acceleration = Annotated[float, BeforeValidator(parse_acceleration)]
+Positive = Annotated[float, Field(gt=0)]
+
+
+class Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Tank(Section):
+    """Cylindrical tank (paper Figure 1, Table I)."""
+
+    diameter: Positive = Field(0.4, description="inner diameter D, m")
+    height: Positive = Field(1.0, description="height H (bottom plate to top plate), m")
+    wall_thickness: Positive = Field(0.0025, description="cylindrical wall thickness t, m")
+    bottom_thickness: Positive = Field(0.0025, description="bottom plate thickness, m")
+    top_thickness: Positive = Field(0.0025, description="top plate thickness, m")
+    edge_support: Literal["clamped", "pinned"] = Field(
+        "clamped",
+        description="support of the two circumferential edges where the top and bottom plates "
+        "meet the wall: 'clamped' = all DOFs fixed (paper: fixed to the vehicle); 'pinned' = "
+        "displacements fixed, rotation free",
+    )
+
+
+class StructureMaterial(Section):
+    """Shell material, isotropic linear elastic (Table I: aluminium alloy)."""
+
+    density: Positive = Field(2780.0, description="rho_S, kg/m^3")
+    youngs_modulus: Positive = Field(7.24e10, description="E, Pa")
+    poisson_ratio: float = Field(0.33, gt=-1.0, lt=0.5, description="nu, -")
+    yield_strength: Positive = Field(
+        4.85e8, description="sigma_Y, Pa (Table I prints 4.85e3, a typo: decision D1)"
+    )
+    rayleigh_mass: float = Field(0.0, ge=0, description="Rayleigh damping C = a M + b K: a, 1/s")
+    rayleigh_stiffness: float = Field(0.0, ge=0, description="Rayleigh damping: b, s")
+
+
+class Fuel(Section):
+    """Liquid fuel (Table I)."""
+
+    density: Positive = Field(815.0, description="rho_F, kg/m^3")
+    bulk_modulus: Positive = Field(2.2e9, description="kappa, Pa (sound speed sqrt(kappa/rho))")
+    viscosity: Positive = Field(
+        8.15e-4, description="dynamic viscosity mu, Pa s (Table I calls it kinematic)"
+    )
+    fill_height: Positive = Field(0.9, description="fill height H_F above the bottom, m")
+    compressible: bool = Field(
+        False, description="weakly compressible fuel (pressure mass term from the bulk modulus)"
+    )
+
+
+class BaffleItem(Section):
+    height: Positive = Field(description="H_B, height of the baffle mid-surface above the bottom, m")
+    hole_diameter: Positive = Field(description="D_B, inner-hole diameter, m")
+    thickness: Positive = Field(0.003, description="t_B, m")
+
+
+class Baffles(Section):
+    """Disc baffles: either `count` (+ `heights` or the spacing rule) with a common hole diameter
+    and thickness, or an explicit `items` list. Zero baffles is allowed."""
+
+    count: int = Field(0, ge=0, le=20, description="number of baffles")
+    hole_diameter: Positive = Field(0.2, description="D_B common to all baffles, m")
+    thickness: Positive = Field(0.003, description="t_B common to all baffles, m")
+    spacing: Literal["uniform"] = Field(
+        "uniform", description="rule for heights when `heights` is not given: H_F j/(n+1)"
+    )
+    heights: list[Positive] | None = Field(
+        None, description="explicit heights above the bottom (m), one per baffle"
+    )
+    items: list[BaffleItem] | None = Field(
+        None, description="explicit list of baffles, each with height, hole_diameter, thickness"
+    )
+
+
+class Load(Section):
+    """Acceleration of the tank frame (the vehicle boost)."""
+
+    acceleration: Acceleration = Field(
+        10 * STANDARD_GRAVITY, description="magnitude, m/s^2 or a string like '10 g' (g = 9.80665 m/s^2)"
+    )
+    direction: tuple[float, float, float] = Field(
+        (0.0, 0.0, 1.0), description="direction of the frame acceleration (+z = upward boost)"
+    )
+    profile: Literal["step", "ramp", "table"] = Field(
+        "step", description="time profile: step at t = 0, linear ramp, or table"
+    )
+    ramp_time: float = Field(0.0, ge=0, description="rise time of the 'ramp' profile, s")
+    table: list[tuple[float, Acceleration]] | None = Field(
+        None, description="(t in s, a in m/s^2 or '10 g') pairs for 'table'; linear in between"
+    )
+    gravity: bool = Field(False, description="add 1 g of gravity along -z to the frame load")
+
+
+class InitialState(Section):
+    """Initial state of the fuel (default: at rest, flat surface)."""
+
+    surface_amplitude: float = Field(
+        0.0, description="amplitude of an initial free-surface perturbation at the axis, m"
+    )
+    surface_mode: int = Field(
+        1, ge=1, le=5, description="radial order n of the axisymmetric mode J0(xi_n r/R)"
+    )
+
+
+class Numerics(Section):
+    element_size: Positive = Field(0.01, description="base fuel element size, m")
+    edge_grading: float = Field(
+        0.25, gt=0, le=1,
+        description="smallest/base element size at baffle edges, baffles, bottom and wall",
+    )
+    structure_element_size: Positive | None = Field(
+        None, description="shell element size on dry parts (wall above H_F, top), m; "
+        "default element_size",
+    )
+    end_time: Positive = Field(0.06, description="observation time T, s (paper: 60 ms)")
+    time_step: Literal["paper", "fixed", "adaptive"] = Field(
+        "paper", description="'paper' = Eqs. (37)-(38); 'fixed' = dt; 'adaptive' = CFL rule"
+    )
+    dt: Positive | None = Field(None, description="time step for 'fixed', s")
+    courant_safety: float = Field(
+        0.5, gt=0, le=1, description="safety factor of the 'adaptive' rule, -"
+    )
+    peak_flow_velocity: float = Field(
+        10.0, ge=0, description="u in Eq. (37), m/s (paper: 10 m/s)"
+    )
+    eps_T: float = Field(0.4, gt=0, lt=1, description="Eq. (38) smoothing trigger, -")
+    eps_S: float = Field(0.1, gt=0, lt=1, description="Eq. (39) smoothing tolerance, -")
+    smoothing: Literal["courant", "every_step", "never"] = Field(
+        "courant", description="when to smooth the ALE mesh ('courant' = paper, Eq. (38))"
+    )
+    coupling: Literal["semi-implicit", "staggered"] = Field(
+        "semi-implicit", description="FSI coupling; 'staggered' = the paper's Figure 3"
+    )
+    structure_model: Literal["nonlinear", "linear"] = Field(
+        "nonlinear", description="geometrically nonlinear shells, or the linear Eq. (16)"
+    )
+    newton_tolerance: float = Field(1e-8, gt=0, lt=1, description="relative residual, -")
+    newton_max_iterations: int = Field(25, ge=1, le=200)
+
+
+class Probe(Section):
+    name: str = Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$", description="column name prefix")
+    kind: Literal["fuel_pressure", "fuel_velocity", "shell_displacement", "shell_stress"]
+    position: tuple[float, float] = Field(description="(r, z) of the probe, m")
+
+
+class Output(Section):
+    snapshot_interval: Positive | None = Field(
+        0.005, description="time between field snapshots, s (None: use snapshot_times)"
+    )
+    snapshot_times: list[Annotated[float, Field(ge=0)]] | None = Field(
+        None, description="explicit snapshot times, s"
+    )
+    fields: list[
+        Literal["velocity", "pressure", "mesh_displacement", "shell_displacement",
+                "effective_stress"]
+    ] = Field(
+        ["velocity", "pressure", "mesh_displacement", "shell_displacement", "effective_stress"],
+        description="fields written to fields.xdmf",
+    )
+    history_every: int = Field(1, ge=1, description="write history.csv every N steps")
+    probes: list[Probe] = Field([], description="extra probes (columns in history.csv)")
+
+
+class Case(Section):
+    """A complete run definition. Every field has a default taken from the paper."""
+
+    title: str = Field("", description="free text")
+    model: Literal["axisymmetric", "3d"] = Field("axisymmetric", description="spatial model")
+    tank: Tank = Tank()
+    structure: StructureMaterial = StructureMaterial()
+    fuel: Fuel = Fuel()
+    baffles: Baffles = Baffles()
+    load: Load = Load()
+    initial: InitialState = InitialState()
+    numerics: Numerics = Numerics()
+    output: Output = Output()
+
+    def geometry(self) -> TankGeometry:
+        return TankGeometry(
+            radius=0.5 * self.tank.diameter,
+            height=self.tank.height,
+            fill_height=self.fuel.fill_height,
+            baffles=order_from_free_surface(baffle_list(self.baffles, self.fuel.fill_height)),
+        )
+
+
+def baffle_list(b: Baffles, fill_height: float) -> list[Baffle]:
+    """The baffles of a `Baffles` section (any order); consistency is checked elsewhere."""
+    if b.items is not None:
+        return [Baffle(i.height, i.hole_diameter, i.thickness) for i in b.items]
+    heights = b.heights if b.heights is not None else uniform_baffle_heights(b.count, fill_height)
+    return [Baffle(h, b.hole_diameter, b.thickness) for h in heights]
+
+
+# ----------------------------------------------------------------------------------------------
+# Errors
+
+
+class CaseError(ValueError):
+    """An invalid case. `problems` is a list of (field, value, message) triples."""
+
+    def __init__(self, problems: list[tuple[str, Any, str]], source: str = "case"):
+        self.problems = problems
+        self.source = source
+        super().__init__(self.render())
+
+    def render(self) -> str:
+        lines = [f"Invalid {self.source}:"]
+        for field, value, message in self.problems:
+            shown = "" if value is _MISSING else f" = {value!r}"
+            lines.append(f"  field `{field}`{shown}: {message}")
+        return "\n".join(lines)
+
+
+_MISSING = object()
+
+
+def _pydantic_problems(err: ValidationError) -> list[tuple[str, Any, str]]:
+    problems = []
+    for e in err.errors():
+        field = ".".join(str(p) for p in e["loc"]) or "(top level)"
+        if e["type"] == "extra_forbidden":
+            message = _unknown_key_message(e["loc"])
+            problems.append((field, _MISSING, message))
+            continue
+        msg = e["msg"]
+        if e["type"] == "literal_error":
+            msg = f"{msg} (got {e['input']!r})"
+        problems.append((field, e.get("input", _MISSING) if e["type"] != "missing" else _MISSING,
+                         msg))
+    return problems
+
+
+def _unknown_key_message(loc: tuple) -> str:
+    model: type[BaseModel] = Case
+    for part in loc[:-1]:
+        info = model.model_fields.get(str(part)) if isinstance(part, str) else None
+        ann = getattr(info, "annotation", None) if info else None
+        if isinstance(ann, type) and issubclass(ann, BaseModel):
+            model = ann
+        else:
+            return "unknown key; remove it (see docs/case-files.md for the valid keys)"
+    valid = ", ".join(model.model_fields)
+    return f"unknown key; valid keys here are: {valid}"
+
+
+# ----------------------------------------------------------------------------------------------
+# Reading, overriding, writing
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """Split ``a.b=value`` into (["a", "b"], value); the value is read as TOML, else a string."""
+    if "=" not in text:
+        raise CaseError([(text, _MISSING, "an override must look like section.key=value")],
+                        "override")
+    key, raw = text.split("=", 1)
+    path = [p.strip() for p in key.strip().split(".")]
+    if not all(path):
+        raise CaseError([(key, _MISSING, "empty part in the dotted key")], "override")
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return path, value
+
+
+def apply_overrides(raw: dict, overrides: list[str]) -> dict:
+    """Return a copy of the raw case table with ``--set`` overrides applied."""
+    data = copy.deepcopy(raw)
+    for text in overrides:
+        path, value = parse_override(text)
+        node = data
+        for part in path[:-1]:
+            if isinstance(node, list):
+                node = node[int(part)]
+                continue
+            existing = node.setdefault(part, {})
+            if not isinstance(existing, (dict, list)):
+                raise CaseError([(".".join(path), _MISSING,
+                                  f"`{part}` is a value, not a section")], "override")
+            node = existing
+        if isinstance(node, list):
+            node[int(path[-1])] = value
+        else:
+            node[path[-1]] = value
+    return data
+
+
+def case_from_dict(raw: dict, source: str = "case") -> Case:
+    """Validate a raw table: schema, then cross-field consistency. Raises CaseError."""
+    from .consistency import consistency_problems
+
+    try:
+        case = Case.model_validate(raw)
+    except ValidationError as err:
+        raise CaseError(_pydantic_problems(err), source) from None
+    problems = consistency_problems(case)
+    if problems:
+        raise CaseError(problems, source)
+    return case
+
+
+def read_raw(path: str | Path) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise CaseError([("(file)", str(path), "no such case file")], f"case file {path}")
+    try:
+        return tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError([("(syntax)", _MISSING, f"TOML syntax error: {err}")],
+                        f"case file {path}") from None
+
+
+def load_case(path: str | Path, overrides: list[str] | None = None) -> Case:
+    """Read, override and validate a case file."""
+    raw = apply_overrides(read_raw(path), overrides or [])
+    return case_from_dict(raw, f"case file {path}")
+
+
+def resolved_toml(case: Case) -> str:
+    """The case with every default filled in, as TOML (saved with every run)."""
+    header = "# tankfsi resolved case: all defaults filled in. SI units (m, kg, s, Pa).\n"
+    return header + tomli_w.dumps(case.model_dump(mode="json", exclude_none=True))

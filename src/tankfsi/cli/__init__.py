@@ -1,0 +1,19 @@
+"""The `tankfsi` command line. One module per group of commands."""
+
+from __future__ import annotations
+
+import typer
+
+from . import mesh as _mesh
+from . import run as _run
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="tankfsi: fluid-structure dynamics of baffled fuel tanks (SI units).")
+
+app.command()(_mesh.check)
+app.command()(_mesh.mesh)
+app.command()(_run.run)
+
+
+def main() -> None:
+    app()

@@ -1,0 +1,62 @@
+"""Shared CLI pieces: options, case loading with clean errors, progress bars."""
+
+from __future__ import annotations
+
+import sys
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import (BarColumn, Progress, TextColumn, TimeElapsedColumn,
+                           TimeRemainingColumn)
+
+from ..case import Case, CaseError, load_case
+from ..runfolder import RunFolder, RunFolderError
+
+console = Console(stderr=True)
+out = Console()
+
+CaseArg = Annotated[Path, typer.Argument(help="case file (TOML, SI units)", show_default=False)]
+SetOpt = Annotated[list[str] | None, typer.Option(
+    "--set", help="override a case field: --set fuel.fill_height=0.8 (repeatable)")]
+OutputOpt = Annotated[Path, typer.Option("-o", "--output", help="output folder")]
+OverwriteOpt = Annotated[bool, typer.Option("--overwrite",
+                                            help="replace an existing tankfsi output folder")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="no progress output")]
+
+EXIT_INPUT = 2  # bad case file, bad option, refused output folder
+EXIT_UNAVAILABLE = 3  # the requested analysis is not available in this version
+EXIT_DIVERGED = 4  # the run stopped: divergence, inverted mesh, no convergence
+
+
+def fail(message: str, code: int = EXIT_INPUT) -> None:
+    console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    raise typer.Exit(code)
+
+
+def read_case(path: Path, overrides: list[str] | None) -> Case:
+    try:
+        return load_case(path, overrides or [])
+    except CaseError as err:
+        fail(str(err))
+
+
+def open_folder(path: Path, overwrite: bool) -> RunFolder:
+    try:
+        return RunFolder(path, overwrite=overwrite)
+    except RunFolderError as err:
+        fail(str(err))
+
+
+@contextmanager
+def progress_bar(quiet: bool, description: str, total: float):
+    """A rich progress bar with ETA; silent when --quiet or when stderr is not a terminal."""
+    enabled = not quiet and sys.stderr.isatty()
+    progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                        TextColumn("{task.fields[info]}"), TimeElapsedColumn(),
+                        TimeRemainingColumn(), console=console, disable=not enabled)
+    with progress:
+        task = progress.add_task(description, total=total, info="")
+        yield lambda completed, info="": progress.update(task, completed=completed, info=info)

@@ -1,0 +1,181 @@
+"""Cross-field checks of a case, run before any heavy work.
+
+Each check returns (field, value, message) problems; the message says what would be valid.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from .case import Case, baffle_list
+
+Problem = tuple[str, Any, str]
+
+MAX_FUEL_CELLS = 2_000_000
+
+
+def consistency_problems(case: Case) -> list[Problem]:
+    problems: list[Problem] = []
+    for check in (_tank_and_fill, _baffle_definition, _baffle_positions, _load, _numerics,
+                  _output, _initial, _model):
+        problems += check(case)
+    return problems
+
+
+def _tank_and_fill(case: Case) -> list[Problem]:
+    t, f = case.tank, case.fuel
+    out = []
+    if f.fill_height >= t.height:
+        out.append(("fuel.fill_height", f.fill_height,
+                    f"must be below tank.height = {t.height} m (the free surface needs ullage); "
+                    f"use a value in (0, {t.height})"))
+    radius = 0.5 * t.diameter
+    for name in ("wall_thickness", "bottom_thickness", "top_thickness"):
+        value = getattr(t, name)
+        if value >= 0.1 * radius:
+            out.append((f"tank.{name}", value,
+                        f"thin-shell model needs thickness < R/10 = {0.1 * radius:g} m"))
+    return out
+
+
+def _baffle_definition(case: Case) -> list[Problem]:
+    b = case.baffles
+    out = []
+    if b.items is not None:
+        fields_set = b.model_fields_set - {"items"}
+        if fields_set - {"spacing"}:
+            out.append(("baffles.items", "[...]",
+                        f"give either `items` or {sorted(fields_set)}, not both"))
+    elif b.heights is not None and len(b.heights) != b.count:
+        out.append(("baffles.heights", b.heights,
+                    f"has {len(b.heights)} entries but baffles.count = {b.count}; "
+                    "give one height per baffle"))
+    return out
+
+
+def _baffle_positions(case: Case) -> list[Problem]:
+    if _baffle_definition(case):
+        return []
+    out = []
+    diameter, fill = case.tank.diameter, case.fuel.fill_height
+    cell = case.numerics.element_size
+    b = case.baffles
+    listed = baffle_list(b, fill)
+
+    def field(j: int, key: str) -> str:
+        if b.items is not None:
+            return f"baffles.items[{j}].{key}"
+        if key == "height":
+            return "baffles.heights" if b.heights is not None else "baffles.count"
+        return f"baffles.{key}"
+
+    for j, baffle in enumerate(listed):
+        if not 0 < baffle.hole_diameter < diameter:
+            out.append((field(j, "hole_diameter"), baffle.hole_diameter,
+                        f"must lie in (0, tank.diameter = {diameter} m)"))
+        clear = baffle.thickness + cell
+        if baffle.height <= clear:
+            out.append((field(j, "height"), baffle.height,
+                        f"baffle at {baffle.height:g} m is too close to the bottom: needs "
+                        f"height > t_B + one element = {clear:g} m"))
+        if baffle.height >= fill - clear:
+            out.append((field(j, "height"), baffle.height,
+                        f"baffle at {baffle.height:g} m must be inside the fuel, below the free "
+                        f"surface by more than t_B + one element: height < {fill - clear:g} m"))
+    order = sorted(range(len(listed)), key=lambda j: listed[j].height)
+    for lo, hi in zip(order, order[1:]):
+        gap = listed[hi].height - listed[lo].height
+        need = 0.5 * (listed[hi].thickness + listed[lo].thickness) + cell
+        if gap <= need:
+            out.append((field(hi, "height"), listed[hi].height,
+                        f"baffles at {listed[lo].height:g} m and {listed[hi].height:g} m are "
+                        f"{gap:g} m apart; they need more than {need:g} m (half thicknesses + "
+                        "one element)"))
+    return out
+
+
+def _load(case: Case) -> list[Problem]:
+    load = case.load
+    out = []
+    norm = math.sqrt(sum(c * c for c in load.direction))
+    if norm == 0:
+        out.append(("load.direction", list(load.direction), "must be a non-zero vector"))
+    elif case.model == "axisymmetric" and math.hypot(*load.direction[:2]) > 1e-12 * norm:
+        out.append(("load.direction", list(load.direction),
+                    "an axisymmetric model takes only an axial load: use [0, 0, 1] or "
+                    "[0, 0, -1], or model = '3d'"))
+    if load.profile == "ramp" and load.ramp_time <= 0:
+        out.append(("load.ramp_time", load.ramp_time, "profile 'ramp' needs ramp_time > 0 s"))
+    if load.profile == "table":
+        if not load.table or len(load.table) < 2:
+            out.append(("load.table", load.table,
+                        "profile 'table' needs at least two (t, a) pairs"))
+        else:
+            times = [t for t, _ in load.table]
+            if times[0] != 0.0 or any(b <= a for a, b in zip(times, times[1:])):
+                out.append(("load.table", times,
+                            "times must start at 0 s and increase strictly"))
+    elif load.table is not None:
+        out.append(("load.table", "[...]", f"a table is given but profile = {load.profile!r}; "
+                    "set load.profile = 'table' or remove the table"))
+    return out
+
+
+def _numerics(case: Case) -> list[Problem]:
+    n = case.numerics
+    out = []
+    radius, fill = 0.5 * case.tank.diameter, case.fuel.fill_height
+    if n.time_step == "fixed" and n.dt is None:
+        out.append(("numerics.dt", None, "time_step = 'fixed' needs dt (s)"))
+    if n.dt is not None and n.dt >= n.end_time:
+        out.append(("numerics.dt", n.dt, f"must be below end_time = {n.end_time} s"))
+    if n.element_size > min(radius, fill) / 4:
+        out.append(("numerics.element_size", n.element_size,
+                    f"too coarse: needs at most min(R, H_F)/4 = {min(radius, fill) / 4:g} m"))
+    cells = (radius / (n.element_size * n.edge_grading)) * (fill / (n.element_size * n.edge_grading))
+    if cells > MAX_FUEL_CELLS:
+        out.append(("numerics.element_size", n.element_size,
+                    f"would give up to ~{cells:.3g} fuel cells (limit {MAX_FUEL_CELLS}); "
+                    "increase element_size or edge_grading"))
+    return out
+
+
+def _output(case: Case) -> list[Problem]:
+    o, end = case.output, case.numerics.end_time
+    out = []
+    if o.snapshot_interval is not None and o.snapshot_times is not None:
+        out.append(("output.snapshot_times", o.snapshot_times,
+                    "give either snapshot_interval or snapshot_times, not both"))
+    for t in o.snapshot_times or []:
+        if t > end:
+            out.append(("output.snapshot_times", t, f"must lie in [0, end_time = {end} s]"))
+    names = [p.name for p in o.probes]
+    for name in {n for n in names if names.count(n) > 1}:
+        out.append(("output.probes", name, "probe names must be unique"))
+    radius, fill = 0.5 * case.tank.diameter, case.fuel.fill_height
+    for j, probe in enumerate(o.probes):
+        r, z = probe.position
+        if not (0 <= r <= radius and 0 <= z <= case.tank.height):
+            out.append((f"output.probes[{j}].position", list(probe.position),
+                        f"must lie in the tank: 0 <= r <= {radius} m, 0 <= z <= "
+                        f"{case.tank.height} m"))
+        elif probe.kind.startswith("fuel") and z > fill:
+            out.append((f"output.probes[{j}].position", list(probe.position),
+                        f"a fuel probe must be below the fill height {fill} m"))
+    return out
+
+
+def _initial(case: Case) -> list[Problem]:
+    amp, fill = case.initial.surface_amplitude, case.fuel.fill_height
+    if abs(amp) >= 0.1 * fill:
+        return [("initial.surface_amplitude", amp,
+                 f"must be smaller than H_F/10 = {0.1 * fill:g} m (small-amplitude mode)")]
+    return []
+
+
+def _model(case: Case) -> list[Problem]:
+    if case.model == "3d":
+        return [("model", "3d", "the 3D model is not available in this version; use "
+                 "'axisymmetric' (the 3D model is planned, see the issue tracker)")]
+    return []

@@ -1,0 +1,53 @@
+"""Tank geometry resolved from a case: radius, heights and the baffle layout (SI units, m).
+
+The paper's Figure 1 / Figure 6(a): a cylinder of inner diameter D and height H, filled to H_F,
+with disc baffles (annuli from the hole radius D_B/2 to the wall) at heights H_B above the
+bottom. Baffle number k = 1 is the one nearest the free surface, as in the paper's Table III.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Baffle:
+    """One disc baffle: height above the tank bottom, hole diameter and thickness (m)."""
+
+    height: float
+    hole_diameter: float
+    thickness: float
+
+    @property
+    def hole_radius(self) -> float:
+        return 0.5 * self.hole_diameter
+
+
+@dataclass(frozen=True)
+class TankGeometry:
+    """Meridian geometry of the tank and its fuel (axisymmetric view, r-z plane)."""
+
+    radius: float
+    height: float
+    fill_height: float
+    baffles: tuple[Baffle, ...]  # k = 1 (nearest the free surface) first
+
+    @property
+    def fuel_volume(self) -> float:
+        """Fuel volume pi R^2 H_F (baffles are zero-thickness slits in the fuel mesh)."""
+        from math import pi
+
+        return pi * self.radius**2 * self.fill_height
+
+
+def uniform_baffle_heights(count: int, fill_height: float) -> list[float]:
+    """Uniform spacing rule: the bottom, the baffles and the free surface are equally spaced.
+
+    H_B,j = j H_F / (n + 1), j = 1..n counted from the bottom (decision D3 in docs/decisions.md).
+    """
+    return [j * fill_height / (count + 1) for j in range(1, count + 1)]
+
+
+def order_from_free_surface(baffles: list[Baffle]) -> tuple[Baffle, ...]:
+    """Number baffles as the paper's Table III does: k = 1 is the highest (nearest the surface)."""
+    return tuple(sorted(baffles, key=lambda b: -b.height))

@@ -1,0 +1,245 @@
+"""Axisymmetric tank meshes: a structured all-quad r-z fuel mesh (gmsh, transfinite blocks)
+and the meridian shell mesh that shares its wetted nodes.
+
+Baffles are zero-thickness slits in the fuel (decision D4): the nodes of the baffle plane from
+the hole edge (exclusive) to the wall are duplicated, one copy for the fuel above, one for the
+fuel below; the hole-edge node is shared, since the fuel flows round the free edge. Both faces
+map node-to-node onto the baffle's shell nodes, which lie on its mid-surface.
+"""
+
+from __future__ import annotations
+
+import math
+from contextlib import contextmanager
+
+import gmsh
+import numpy as np
+
+from ..geometry import TankGeometry
+from .core import (BASE_PARTS, BASE_TAGS, BOTTOM, FREE_SURFACE, WALL, AXIS, FuelMesh, ShellMesh,
+                   baffle_face_tag, baffle_part_tag)
+from .grading import Segment, graded_segments
+
+
+@contextmanager
+def gmsh_session():
+    """A quiet gmsh session (initialised once per process, cleared per model)."""
+    if not gmsh.isInitialized():
+        gmsh.initialize(interruptible=False)
+    gmsh.option.setNumber("General.Terminal", 0)
+    gmsh.clear()
+    try:
+        yield
+    finally:
+        gmsh.clear()
+
+
+def fuel_mesh(geo: TankGeometry, element_size: float, edge_grading: float) -> FuelMesh:
+    """Structured quad mesh of the fuel, graded towards baffle edges, baffles, bottom and wall."""
+    h, h_min = element_size, element_size * edge_grading
+    r_breaks = sorted({0.0, geo.radius, *(b.hole_radius for b in geo.baffles)})
+    z_breaks = sorted({0.0, geo.fill_height, *(b.height for b in geo.baffles)})
+    r_special = set(r_breaks) - {0.0}
+    z_special = set(z_breaks) - {geo.fill_height}
+    r_segs = graded_segments(r_breaks, r_special, h, h_min)
+    z_segs = graded_segments(z_breaks, z_special, h, h_min)
+    with gmsh_session():
+        curves = _build_blocks(r_segs, z_segs)
+        gmsh.model.geo.synchronize()
+        gmsh.model.mesh.generate(2)
+        points, cells, ids = _read_nodes_and_quads()
+        lines = {key: _curve_lines(tag, ids) for key, tag in curves.items()}
+    return _assemble(geo, r_segs, z_segs, points, cells, lines)
+
+
+def _build_blocks(r_segs: list[Segment], z_segs: list[Segment]) -> dict:
+    """gmsh geometry: a grid of transfinite blocks. Returns {(kind, i, j): curve tag}."""
+    geo = gmsh.model.geo
+    rs = [r_segs[0].x0] + [s.x1 for s in r_segs]
+    zs = [z_segs[0].x0] + [s.x1 for s in z_segs]
+    pt = {(i, j): geo.addPoint(r, z, 0.0) for i, r in enumerate(rs) for j, z in enumerate(zs)}
+    curves = {}
+    for j in range(len(zs)):
+        for i, seg in enumerate(r_segs):
+            tag = geo.addLine(pt[i, j], pt[i + 1, j])
+            geo.mesh.setTransfiniteCurve(tag, seg.cells + 1, "Progression", seg.ratio)
+            curves["h", i, j] = tag
+    for i in range(len(rs)):
+        for j, seg in enumerate(z_segs):
+            tag = geo.addLine(pt[i, j], pt[i, j + 1])
+            geo.mesh.setTransfiniteCurve(tag, seg.cells + 1, "Progression", seg.ratio)
+            curves["v", i, j] = tag
+    for i in range(len(r_segs)):
+        for j in range(len(z_segs)):
+            loop = geo.addCurveLoop([curves["h", i, j], curves["v", i + 1, j],
+                                     -curves["h", i, j + 1], -curves["v", i, j]])
+            surf = geo.addPlaneSurface([loop])
+            geo.mesh.setTransfiniteSurface(surf, "Left",
+                                           [pt[i, j], pt[i + 1, j], pt[i + 1, j + 1], pt[i, j + 1]])
+            geo.mesh.setRecombine(2, surf)
+    return curves
+
+
+def _read_nodes_and_quads():
+    tags, coords, _ = gmsh.model.mesh.getNodes()
+    ids = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    ids[tags.astype(np.int64)] = np.arange(len(tags))
+    points = coords.reshape(-1, 3)[:, :2].copy()
+    etypes, _, enodes = gmsh.model.mesh.getElements(2)
+    quads = [ids[n.astype(np.int64)].reshape(-1, 4) for t, n in zip(etypes, enodes) if t == 3]
+    return points, np.vstack(quads), ids
+
+
+def _curve_lines(tag: int, ids: np.ndarray) -> np.ndarray:
+    etypes, _, enodes = gmsh.model.mesh.getElements(1, tag)
+    return ids[enodes[0].astype(np.int64)].reshape(-1, 2)
+
+
+def _assemble(geo, r_segs, z_segs, points, cells, lines) -> FuelMesh:
+    cells = _counter_clockwise(points, cells)
+    rs = [r_segs[0].x0] + [s.x1 for s in r_segs]
+    zs = [z_segs[0].x0] + [s.x1 for s in z_segs]
+    nr, nz = len(r_segs), len(z_segs)
+    facets, ftags = [], []
+
+    def add(curve_lines, tag):
+        facets.append(curve_lines)
+        ftags.append(np.full(len(curve_lines), tag))
+
+    for j in range(nz):
+        add(lines["v", 0, j], AXIS)
+        add(lines["v", nr, j], WALL)
+    for i in range(nr):
+        add(lines["h", i, 0], BOTTOM)
+        add(lines["h", i, nz], FREE_SURFACE)
+    tags = dict(BASE_TAGS)
+    for k, baffle in enumerate(geo.baffles, start=1):
+        j = zs.index(baffle.height)
+        slit = np.vstack([lines["h", i, j] for i in range(nr) if rs[i] >= baffle.hole_radius])
+        upper_copy, points, cells = _open_slit(points, cells, slit, baffle.height)
+        add(slit, baffle_face_tag(k, "lower"))
+        add(upper_copy[slit], baffle_face_tag(k, "upper"))
+        # the wall node at the junction is duplicated too: its upper copy bounds the wall above
+        tags[f"baffle{k}_upper"] = baffle_face_tag(k, "upper")
+        tags[f"baffle{k}_lower"] = baffle_face_tag(k, "lower")
+        _relink_wall_above(facets, ftags, upper_copy, points, baffle.height)
+    facets, ftags = np.vstack(facets), np.concatenate(ftags)
+    facets = _orient_facets(cells, facets)
+    return FuelMesh(points, cells, facets, ftags, tags, axisymmetric=True)
+
+
+def _open_slit(points, cells, slit, z_baffle):
+    """Duplicate slit nodes (all but the hole-edge tip) for the cells above the baffle."""
+    slit_nodes = np.unique(slit)
+    tip = slit_nodes[np.argmin(points[slit_nodes, 0])]
+    dup = slit_nodes[slit_nodes != tip]
+    upper_copy = np.arange(len(points) + len(dup))
+    upper_copy[dup] = len(points) + np.arange(len(dup))
+    points = np.vstack([points, points[dup]])
+    above = points[cells, 1].mean(axis=1) > z_baffle
+    cells = cells.copy()
+    cells[above] = upper_copy[cells[above]]
+    return upper_copy, points, cells
+
+
+def _relink_wall_above(facets, ftags, upper_copy, points, z_baffle):
+    """Wall and axis facets above the baffle must use the upper copies of slit nodes."""
+    for n, (f, t) in enumerate(zip(facets, ftags)):
+        if t[0] in (WALL,):
+            above = points[f, 1].mean(axis=1) > z_baffle
+            f = f.copy()
+            f[above] = upper_copy[f[above]]
+            facets[n] = f
+
+
+def _counter_clockwise(points, cells):
+    xy = points[cells]
+    x, y = xy[..., 0], xy[..., 1]
+    area = 0.5 * (x * np.roll(y, -1, 1) - np.roll(x, -1, 1) * y).sum(axis=1)
+    cells = cells.copy()
+    cells[area < 0] = cells[area < 0][:, ::-1]
+    return cells
+
+
+def _orient_facets(cells, facets):
+    """Order each facet as the edge appears in its (counter-clockwise) cell: fuel on the left."""
+    edges = np.stack([cells, np.roll(cells, -1, axis=1)], axis=-1).reshape(-1, 2)
+    n = int(max(cells.max(), facets.max())) + 1
+    directed = set((edges[:, 0] * n + edges[:, 1]).tolist())
+    forward = np.array([a * n + b in directed for a, b in facets])
+    out = facets.copy()
+    out[~forward] = out[~forward][:, ::-1]
+    if not np.all(np.isin(out[:, 0] * n + out[:, 1], edges[:, 0] * n + edges[:, 1])):
+        raise RuntimeError("boundary facet not on any fuel cell edge (mesh construction bug)")
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+# Shell (structure) mesh
+
+
+def shell_mesh(geo: TankGeometry, fuel: FuelMesh, dry_element_size: float,
+               thickness: dict[str, float]) -> ShellMesh:
+    """Meridian line elements for bottom, wall, top and every baffle.
+
+    Wetted shell nodes are copies of the wetted fuel nodes (exact coordinates); the dry wall
+    above the fuel and the top plate are meshed uniformly with `dry_element_size`.
+    `thickness` has keys 'bottom', 'wall', 'top' and 'baffle{k}'.
+    """
+    R, H, HF = geo.radius, geo.height, geo.fill_height
+    bottom = _sorted_coords(fuel, ["bottom"], axis=0)
+    wet_wall = _sorted_coords(fuel, ["wall"], axis=1)
+    n_dry = max(1, math.ceil((H - HF) / dry_element_size - 1e-9))
+    dry_wall = np.column_stack([np.full(n_dry, R), np.linspace(HF, H, n_dry + 1)[1:]])
+    n_top = max(1, math.ceil(R / dry_element_size - 1e-9))
+    top = np.column_stack([np.linspace(R, 0.0, n_top + 1)[1:], np.full(n_top, H)])
+    chains = {"bottom": bottom, "wall": np.vstack([wet_wall, dry_wall]),
+              "top": np.vstack([[R, H], top])}
+    for k in range(1, len(geo.baffles) + 1):
+        chains[f"baffle{k}"] = _sorted_coords(fuel, [f"baffle{k}_lower"], axis=0)
+
+    points, index = _unique_points(np.vstack(list(chains.values())))
+    elements, part, thick = [], [], []
+    parts = dict(BASE_PARTS)
+    for k in range(1, len(geo.baffles) + 1):
+        parts[f"baffle{k}"] = baffle_part_tag(k)
+    for name, chain in chains.items():
+        ids = [index[tuple(p)] for p in chain]
+        elements += list(zip(ids[:-1], ids[1:]))
+        part += [parts[name]] * (len(ids) - 1)
+        thick += [thickness[name]] * (len(ids) - 1)
+    supports = {"bottom_edge": np.array([index[(R, 0.0)]]),
+                "top_edge": np.array([index[(R, H)]]),
+                "axis": np.array([index[(0.0, 0.0)], index[(0.0, H)]])}
+    wet_names = ["bottom", "wall"] + [f"baffle{k}_{f}" for k in range(1, len(geo.baffles) + 1)
+                                      for f in ("upper", "lower")]
+    fuel_ids = np.unique(np.concatenate([fuel.boundary_nodes(n) for n in wet_names]))
+    shell_ids = np.array([index[tuple(fuel.points[i])] for i in fuel_ids])
+    return ShellMesh(points, np.array(elements), np.array(part), np.array(thick), parts,
+                     supports, fuel_ids, shell_ids)
+
+
+def _sorted_coords(fuel: FuelMesh, names: list[str], axis: int) -> np.ndarray:
+    nodes = np.unique(np.concatenate([fuel.boundary_nodes(n) for n in names]))
+    coords = np.unique(fuel.points[nodes], axis=0)  # merges the two copies at junctions
+    return coords[np.argsort(coords[:, axis], kind="stable")]
+
+
+def _unique_points(coords: np.ndarray):
+    index: dict[tuple, int] = {}
+    for p in map(tuple, coords):
+        index.setdefault(p, len(index))
+    return np.array(list(index), dtype=float), index
+
+
+def tank_meshes(case) -> tuple[FuelMesh, ShellMesh]:
+    """Fuel and shell meshes of a validated case (axisymmetric model)."""
+    geo = case.geometry()
+    n = case.numerics
+    fuel = fuel_mesh(geo, n.element_size, n.edge_grading)
+    thickness = {"bottom": case.tank.bottom_thickness, "wall": case.tank.wall_thickness,
+                 "top": case.tank.top_thickness}
+    for k, b in enumerate(geo.baffles, start=1):
+        thickness[f"baffle{k}"] = b.thickness
+    shell = shell_mesh(geo, fuel, n.structure_element_size or n.element_size, thickness)
+    return fuel, shell

@@ -1,0 +1,90 @@
+"""Mesh data structures, dimension-generic: nodes, cells, boundary facets with named tags.
+
+Axisymmetric meshes live in the meridian (r, z) plane: fuel cells are 4-node quadrilaterals,
+boundary facets and shell elements are 2-node lines. A 3D model uses the same structures with
+hexahedra (fuel) and quadrilateral facets / shell elements.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+# Fuel boundary tags. Baffle k (k = 1 nearest the free surface) has two wetted faces.
+AXIS, BOTTOM, WALL, FREE_SURFACE = 1, 2, 3, 4
+BASE_TAGS = {"axis": AXIS, "bottom": BOTTOM, "wall": WALL, "free_surface": FREE_SURFACE}
+
+# Shell part tags.
+PART_BOTTOM, PART_WALL, PART_TOP = 1, 2, 3
+BASE_PARTS = {"bottom": PART_BOTTOM, "wall": PART_WALL, "top": PART_TOP}
+
+
+def baffle_face_tag(k: int, face: str) -> int:
+    """Tag of the upper or lower wetted face of baffle k (1-based)."""
+    return 10 * k + (1 if face == "upper" else 2)
+
+
+def baffle_part_tag(k: int) -> int:
+    return 10 + k
+
+
+@dataclass
+class FuelMesh:
+    """Fuel region. `cells` are counter-clockwise in (r, z) (positive Jacobian); `facets` are
+    oriented with the fuel on their left, so (t_z, -t_r) is the outward normal in 2D."""
+
+    points: np.ndarray  # (n_nodes, dim)
+    cells: np.ndarray  # (n_cells, 4) quad or (n_cells, 8) hex
+    facets: np.ndarray  # (n_facets, 2) line or (n_facets, 4) quad
+    facet_tags: np.ndarray  # (n_facets,)
+    tags: dict[str, int]
+    axisymmetric: bool = True
+
+    @property
+    def dim(self) -> int:
+        return self.points.shape[1]
+
+    def facets_of(self, name: str) -> np.ndarray:
+        return self.facets[self.facet_tags == self.tags[name]]
+
+    def boundary_nodes(self, name: str) -> np.ndarray:
+        return np.unique(self.facets_of(name))
+
+    def cell_volumes(self) -> np.ndarray:
+        """Volume of each cell; axisymmetric: exact 2 pi r_c A of the straight-sided quad."""
+        if not self.axisymmetric or self.dim != 2:
+            raise NotImplementedError("3D cell volumes arrive with the 3D model")
+        xy = self.points[self.cells]  # (nc, 4, 2)
+        x, y = xy[..., 0], xy[..., 1]
+        x1, y1 = np.roll(x, -1, axis=1), np.roll(y, -1, axis=1)
+        cross = x * y1 - x1 * y
+        area = 0.5 * cross.sum(axis=1)
+        centroid_r = ((x + x1) * cross).sum(axis=1) / (6.0 * area)
+        return 2.0 * np.pi * centroid_r * area  # Pappus' theorem, exact for polygons
+
+    def volume(self) -> float:
+        return float(self.cell_volumes().sum())
+
+
+@dataclass
+class ShellMesh:
+    """Shell structure. Axisymmetric: meridian line elements (r, z); each node carries
+    (u_r, u_z, rotation). Baffle-wall junctions and plate-wall corners are shared nodes."""
+
+    points: np.ndarray  # (n_nodes, dim)
+    elements: np.ndarray  # (n_elements, 2) meridian lines
+    element_part: np.ndarray  # (n_elements,)
+    element_thickness: np.ndarray  # (n_elements,) m
+    parts: dict[str, int]
+    supports: dict[str, np.ndarray]  # 'bottom_edge', 'top_edge', 'axis' -> node ids
+    fuel_nodes: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # wetted fuel ids
+    shell_nodes: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # their shell ids
+
+    def part_elements(self, name: str) -> np.ndarray:
+        return np.flatnonzero(self.element_part == self.parts[name])
+
+    def part_nodes(self, name: str) -> np.ndarray:
+        """Nodes of one part in meridian order (ordered along the element chain)."""
+        elements = self.elements[self.part_elements(name)]
+        return np.concatenate([elements[:, 0], elements[-1:, 1]])

@@ -1,0 +1,84 @@
+"""1-D graded node distributions for structured (transfinite) meshes.
+
+Each interval between two breakpoints is refined towards its "special" ends (baffle edges,
+baffle planes, the bottom, the wall). An interval with two special ends is split at its
+midpoint. Cells grow geometrically from `h_min` at a special end towards `h` (ratio <= q_max).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+Q_MAX = 1.15  # largest ratio of neighbouring cell sizes
+
+
+@dataclass(frozen=True)
+class Segment:
+    """Cells on [x0, x1]; sizes form a progression with ratio `ratio` from x0 to x1."""
+
+    x0: float
+    x1: float
+    cells: int
+    ratio: float
+
+    def nodes(self) -> list[float]:
+        sizes = [self.ratio**i for i in range(self.cells)]
+        total = sum(sizes)
+        out, x = [self.x0], self.x0
+        for s in sizes:
+            x += (self.x1 - self.x0) * s / total
+            out.append(x)
+        out[-1] = self.x1
+        return out
+
+
+def graded_segments(breaks: list[float], special: set[float], h: float, h_min: float,
+                    q_max: float = Q_MAX) -> list[Segment]:
+    """Segments covering sorted `breaks`, refined towards the breakpoints in `special`."""
+    segments = []
+    for a, b in zip(breaks, breaks[1:]):
+        sa, sb = a in special, b in special
+        if sa and sb:
+            m = 0.5 * (a + b)
+            segments += [_graded(a, m, h, h_min, q_max, True),
+                         _graded(m, b, h, h_min, q_max, False)]
+        elif sa or sb:
+            segments.append(_graded(a, b, h, h_min, q_max, sa))
+        else:
+            segments.append(Segment(a, b, max(1, math.ceil((b - a) / h - 1e-9)), 1.0))
+    return segments
+
+
+def _graded(a: float, b: float, h: float, h_min: float, q_max: float,
+            fine_at_start: bool) -> Segment:
+    length = b - a
+    if length <= 2 * h_min or h_min >= h:
+        n = max(1, math.ceil(length / h_min - 1e-9))
+        return Segment(a, b, n, 1.0)
+    # geometric series from h_min to h summing to length: q = (L - h_min) / (L - h)
+    q = (length - h_min) / (length - h) if length > h else q_max
+    q = min(max(q, 1.0 + 1e-9), q_max)
+    n = max(1, round(math.log(1 + length * (q - 1) / h_min) / math.log(q)))
+    q = _ratio_for(n, h_min, length)
+    return Segment(a, b, n, q if fine_at_start else 1.0 / q)
+
+
+def _ratio_for(n: int, first: float, length: float) -> float:
+    """Ratio q with first * (1 + q + ... + q^(n-1)) = length (bisection, monotone in q)."""
+    def total(q: float) -> float:
+        return first * n if abs(q - 1) < 1e-12 else first * (q**n - 1) / (q - 1)
+
+    lo, hi = 0.2, 5.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if total(mid) < length else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def axis_nodes(breaks: list[float], special: set[float], h: float, h_min: float) -> list[float]:
+    """All node coordinates along one axis (for tests and for the structure mesh)."""
+    out = [breaks[0]]
+    for seg in graded_segments(breaks, special, h, h_min):
+        out += seg.nodes()[1:]
+    return out
