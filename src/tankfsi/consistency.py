@@ -61,6 +61,8 @@ def _baffle_positions(case: Case) -> list[Problem]:
     diameter, fill = case.tank.diameter, case.fuel.fill_height
     cell = case.numerics.element_size
     b = case.baffles
+    if b.items is None and b.heights is None and b.count > 0:
+        return _uniform_spacing(case)
     listed = baffle_list(b, fill)
 
     def field(j: int, key: str) -> str:
@@ -92,6 +94,23 @@ def _baffle_positions(case: Case) -> list[Problem]:
                         f"baffles at {listed[lo].height:g} m and {listed[hi].height:g} m are "
                         f"{gap:g} m apart; they need more than {need:g} m (half thicknesses + "
                         "one element)"))
+    return out
+
+
+def _uniform_spacing(case: Case) -> list[Problem]:
+    """Spacing rule D3: one message for the whole set (all gaps are equal)."""
+    b, fill, cell = case.baffles, case.fuel.fill_height, case.numerics.element_size
+    out = []
+    if not 0 < b.hole_diameter < case.tank.diameter:
+        out.append(("baffles.hole_diameter", b.hole_diameter,
+                    f"must lie in (0, tank.diameter = {case.tank.diameter} m)"))
+    gap, need = fill / (b.count + 1), b.thickness + cell
+    if gap <= need:
+        fit = max(0, math.ceil(fill / need) - 2)
+        out.append(("baffles.count", b.count,
+                    f"{b.count} uniformly spaced baffles are {gap:g} m apart; each needs more "
+                    f"than t_B + one element = {need:g} m of clearance: use at most {fit} "
+                    "baffles, a smaller numerics.element_size, or explicit baffles.heights"))
     return out
 
 
