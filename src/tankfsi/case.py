@@ -73,6 +73,8 @@ class Fuel(Section):
 
 
 class BaffleItem(Section):
+    """One explicitly placed baffle."""
+
     height: Positive = Field(description="H_B, height of the baffle mid-surface above the bottom, m")
     hole_diameter: Positive = Field(description="D_B, inner-hole diameter, m")
     thickness: Positive = Field(0.003, description="t_B, m")
@@ -127,6 +129,8 @@ class InitialState(Section):
 
 
 class Numerics(Section):
+    """Mesh resolution, time stepping, ALE smoothing, coupling and structural model."""
+
     element_size: Positive = Field(0.01, description="base fuel element size, m")
     edge_grading: float = Field(
         0.25, gt=0, le=1,
@@ -163,12 +167,16 @@ class Numerics(Section):
 
 
 class Probe(Section):
+    """An extra probe: a fuel point or the shell point nearest to (r, z)."""
+
     name: str = Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$", description="column name prefix")
     kind: Literal["fuel_pressure", "fuel_velocity", "shell_displacement", "shell_stress"]
     position: tuple[float, float] = Field(description="(r, z) of the probe, m")
 
 
 class Output(Section):
+    """What a run writes: field snapshots (fields.xdmf), history.csv cadence, extra probes."""
+
     snapshot_interval: Positive | None = Field(
         0.005, description="time between field snapshots, s (None: use snapshot_times)"
     )
