@@ -1,0 +1,1 @@
+"""Run output: field snapshots (XDMF + HDF5), probe histories (CSV), checkpoints (NPZ)."""
