@@ -1,0 +1,56 @@
+"""Dry natural modes: K_T(u) phi = omega^2 M phi about the undeformed state (u = 0) or about a
+statically loaded state u (tangent including geometric and follower-load stiffness).
+
+The loaded tangent K_T - df/du is non-symmetric for a non-uniform follower pressure; the
+generalised eigenproblem is then solved as a general one (ARPACK shift-invert about 0) and the
+frequencies reported are the real parts (imaginary parts are checked to be negligible).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from .errors import ShellError
+from .loads import ShellLoad
+from .structure import ShellStructure
+
+
+@dataclass(frozen=True)
+class Modes:
+    frequencies: np.ndarray  # Hz, ascending
+    shapes: np.ndarray  # (n_modes, n_dofs) full DOF vectors, max |translation| = 1
+
+
+def natural_modes(structure: ShellStructure, n_modes: int = 6, u: np.ndarray | None = None,
+                  load: ShellLoad | None = None) -> Modes:
+    """The n_modes lowest modes about state u (default: undeformed) under `load`."""
+    u = structure.zeros() if u is None else u
+    K = structure.tangent(u)
+    data = None if load is None else load.stiffness_data(structure, u)
+    if data is not None:
+        K = K - structure.pattern.matrix(data)
+    M = structure.mass()
+    k = min(n_modes, K.shape[0] - 2)
+    symmetric = abs(K - K.T).max() <= 1e-10 * abs(K).max()
+    if symmetric:
+        w2, vec = spla.eigsh(K.tocsc(), k=k, M=M.tocsc(), sigma=0.0, which="LM")
+    else:
+        w2, vec = spla.eigs(K.tocsc(), k=k, M=M.tocsc(), sigma=0.0, which="LM")
+        if np.abs(w2.imag).max() > 1e-6 * np.abs(w2.real).max():
+            raise ShellError("loaded tangent has complex eigenvalues (unstable state)")
+        w2, vec = w2.real, vec.real
+    order = np.argsort(w2)
+    w2, vec = w2[order], vec[:, order]
+    if w2[0] <= 0:
+        raise ShellError(f"non-positive eigenvalue omega^2 = {w2[0]:.3g}: the structure is "
+                         "unsupported or buckled in this state")
+    shapes = np.array([_normalised(structure.dofs.expand(v)) for v in vec.T])
+    return Modes(np.sqrt(w2) / (2 * np.pi), shapes)
+
+
+def _normalised(phi: np.ndarray) -> np.ndarray:
+    trans = np.concatenate([phi[0::3], phi[1::3]])
+    return phi / trans[np.argmax(np.abs(trans))]

@@ -1,0 +1,207 @@
+"""The shell structure: mesh, sections, supports, and its assembled operators.
+
+`ShellStructure` evaluates, for a full DOF vector u (node-major (u_r, u_z, theta)), the
+internal force f_int(u) and the consistent tangent K_T(u) = d f_int/du on the free equations,
+the consistent mass M, and the strain energy. The discrete equation of motion is the paper's
+Eq. (16), M a + C v + f_int(u) = f (nonlinear: f_int(u) replaces K u).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+
+from ..mesh.core import ShellMesh
+from .assembly import CsrPattern, DofMap, scatter_matrix, scatter_vector
+from .errors import ShellError
+from .kinematics import element_force_tangent, element_mass
+from .section import ShellSection
+
+DOFS_PER_NODE = 3  # u_r, u_z, theta
+U_R, U_Z, THETA = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Supports:
+    """Supported (prescribed-zero) DOFs, as (node, component) pairs."""
+
+    node: np.ndarray
+    component: np.ndarray
+
+    @classmethod
+    def of(cls, fixed: dict[int, tuple[int, ...]]) -> "Supports":
+        pairs = [(n, c) for n, comps in fixed.items() for c in comps]
+        node, comp = (np.array(v, np.int64) for v in zip(*pairs)) if pairs else (
+            np.zeros(0, np.int64), np.zeros(0, np.int64))
+        return cls(node, comp)
+
+    def dofs(self) -> np.ndarray:
+        return np.unique(self.node * DOFS_PER_NODE + self.component)
+
+
+def tank_supports(mesh: ShellMesh, edge_support: str) -> Supports:
+    """Axis nodes: u_r = theta = 0 (symmetry). Plate-wall edges: 'clamped' = all DOFs fixed,
+    'pinned' = displacements fixed, rotation free (the tank is held there by the vehicle)."""
+    edge = (U_R, U_Z, THETA) if edge_support == "clamped" else (U_R, U_Z)
+    fixed: dict[int, tuple[int, ...]] = {int(n): (U_R, THETA) for n in mesh.supports["axis"]}
+    for name in ("bottom_edge", "top_edge"):
+        for n in mesh.supports[name]:
+            fixed[int(n)] = edge
+    return Supports.of(fixed)
+
+
+def axis_nodes(points: np.ndarray, tol: float = 1e-12) -> np.ndarray:
+    return np.flatnonzero(np.abs(points[:, 0]) <= tol * max(1.0, np.abs(points).max()))
+
+
+@dataclass
+class ShellStructure:
+    """Assembled axisymmetric shell. `linear=True` is the paper's linear model (Eq. (16))."""
+
+    mesh: ShellMesh
+    section: ShellSection
+    supports: Supports
+    linear: bool = False
+    dofs: DofMap = field(init=False)
+    pattern: CsrPattern = field(init=False)
+
+    def __post_init__(self):
+        points = np.asarray(self.mesh.points, float)
+        if points.shape[1] != 2:
+            raise ShellError("ShellStructure is the axisymmetric (r, z) shell; 3D shells are "
+                             "not available yet")
+        if np.any(points[:, 0] < 0):
+            raise ShellError("shell node with negative radius r < 0")
+        _check_elements(points, self.mesh.elements)
+        self.dofs = DofMap.with_fixed(len(points), DOFS_PER_NODE, self._fixed_dofs(points))
+        self.pattern = CsrPattern.build(self.dofs, self.mesh.elements)
+        self.element_dofs = self.dofs.element_dofs(self.mesh.elements)
+        self.reference_coordinates = np.ascontiguousarray(points[self.mesh.elements])
+        self._C = self.section.resultant_stiffness()
+        self._full_mass = None
+        self._check_rigid_modes()
+
+    def _fixed_dofs(self, points) -> np.ndarray:
+        axis = axis_nodes(points)
+        symmetry = np.concatenate([axis * DOFS_PER_NODE + U_R, axis * DOFS_PER_NODE + THETA])
+        return np.unique(np.concatenate([self.supports.dofs(), symmetry]))
+
+    def _check_rigid_modes(self):
+        fixed_z = self.dofs.equation[np.arange(self.dofs.n_nodes) * DOFS_PER_NODE + U_Z] < 0
+        if not fixed_z.any():
+            raise ShellError("the structure is singular: no support fixes the axial (u_z) "
+                             "rigid-body motion; add supports (tank.edge_support fixes the "
+                             "plate-wall edges)")
+
+    # -- operators -----------------------------------------------------------------------
+
+    @property
+    def n_dofs(self) -> int:
+        return self.dofs.n_dofs
+
+    def zeros(self) -> np.ndarray:
+        return np.zeros(self.n_dofs)
+
+    def internal_force_and_tangent(self, u: np.ndarray):
+        """f_int(u) (free equations) and K_T(u) (CSR)."""
+        data = self.pattern.new_data()
+        f = np.zeros(self.pattern.n_equations)
+        _assemble_internal(self.reference_coordinates, self.element_displacements(u), self._C,
+                           self.linear, self.pattern.element_positions,
+                           self.pattern.element_equations, data, f)
+        return f, self.pattern.matrix(data)
+
+    def internal_force(self, u: np.ndarray) -> np.ndarray:
+        return self.internal_force_and_tangent(u)[0]
+
+    def tangent(self, u: np.ndarray) -> sp.csr_matrix:
+        return self.internal_force_and_tangent(u)[1]
+
+    def linear_stiffness(self) -> sp.csr_matrix:
+        """K of the linear model (tangent at u = 0; used for Rayleigh damping)."""
+        data = self.pattern.new_data()
+        f = np.zeros(self.pattern.n_equations)
+        _assemble_internal(self.reference_coordinates, np.zeros(self.element_dofs.shape), self._C, True,
+                           self.pattern.element_positions, self.pattern.element_equations,
+                           data, f)
+        return self.pattern.matrix(data)
+
+    def mass(self) -> sp.csr_matrix:
+        """Consistent mass on the free equations."""
+        return self.pattern.matrix(self._mass_data())
+
+    def full_mass(self) -> sp.csr_matrix:
+        """Consistent mass on all DOFs (for body loads: f = M g); computed once."""
+        if self._full_mass is None:
+            self._full_mass = self._assemble_full_mass()
+        return self._full_mass
+
+    def _assemble_full_mass(self) -> sp.csr_matrix:
+        n = self.n_dofs
+        Me = np.zeros((len(self.reference_coordinates), 6, 6))
+        for k in range(len(self.reference_coordinates)):
+            element_mass(self.reference_coordinates[k], self.section.density[k], self.section.thickness[k], Me[k])
+        rows = np.repeat(self.element_dofs, 6, axis=1).ravel()
+        cols = np.tile(self.element_dofs, (1, 6)).ravel()
+        return sp.csr_matrix((Me.ravel(), (rows, cols)), shape=(n, n))
+
+    def _mass_data(self) -> np.ndarray:
+        data = self.pattern.new_data()
+        _assemble_mass(self.reference_coordinates, self.section.density, self.section.thickness,
+                       self.pattern.element_positions, data)
+        return data
+
+    def strain_energy(self, u: np.ndarray) -> float:
+        return float(_strain_energy(self.reference_coordinates, self.element_displacements(u), self._C,
+                                    self.linear))
+
+    def node_dof(self, node: int, component: int) -> int:
+        return node * DOFS_PER_NODE + component
+
+    def element_displacements(self, u: np.ndarray) -> np.ndarray:
+        """(n_elements, 6) element DOF values."""
+        return np.ascontiguousarray(u[self.element_dofs])
+
+    def deformed_coordinates(self, u: np.ndarray) -> np.ndarray:
+        """(n_elements, 2, 2) deformed element node coordinates x = X + u."""
+        ue = u[self.element_dofs].reshape(-1, 2, DOFS_PER_NODE)[:, :, :2]
+        return np.ascontiguousarray(self.reference_coordinates + ue)
+
+    @property
+    def resultant_stiffness(self) -> np.ndarray:
+        return self._C
+
+
+def _check_elements(points, elements):
+    length = np.linalg.norm(points[elements[:, 1]] - points[elements[:, 0]], axis=1)
+    if np.any(length <= 0):
+        raise ShellError(f"shell element {int(np.argmin(length))} has zero length")
+
+
+@njit(cache=True)
+def _assemble_internal(xe, ue, C, linear, positions, equations, data, f):
+    fe, Ke = np.zeros(6), np.zeros((6, 6))
+    for k in range(xe.shape[0]):
+        element_force_tangent(xe[k], ue[k], C[k], linear, fe, Ke)
+        scatter_matrix(positions[k], Ke, data)
+        scatter_vector(equations[k], fe, f)
+
+
+@njit(cache=True)
+def _assemble_mass(xe, rho, t, positions, data):
+    Me = np.zeros((6, 6))
+    for k in range(xe.shape[0]):
+        element_mass(xe[k], rho[k], t[k], Me)
+        scatter_matrix(positions[k], Me, data)
+
+
+@njit(cache=True)
+def _strain_energy(xe, ue, C, linear):
+    fe, Ke = np.zeros(6), np.zeros((6, 6))
+    total = 0.0
+    for k in range(xe.shape[0]):
+        total += element_force_tangent(xe[k], ue[k], C[k], linear, fe, Ke)
+    return total
