@@ -298,10 +298,20 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 
 def apply_overrides(raw: dict, overrides: list[str]) -> dict:
-    """Return a copy of the raw case table with ``--set`` overrides applied."""
+    """Return a copy of the raw case table with ``--set a.b=value`` overrides applied."""
+    return set_fields(raw, dict(_joined(parse_override(text)) for text in overrides))
+
+
+def _joined(item: tuple[list[str], Any]) -> tuple[str, Any]:
+    return ".".join(item[0]), item[1]
+
+
+def set_fields(raw: dict, values: dict[str, Any]) -> dict:
+    """Return a copy of the raw case table with dotted-key fields set (``{"fuel.fill_height":
+    0.8}``); numeric parts index lists (``baffles.items.0.height``)."""
     data = copy.deepcopy(raw)
-    for text in overrides:
-        path, value = parse_override(text)
+    for dotted, value in values.items():
+        path = dotted.split(".")
         node = data
         for part in path[:-1]:
             if isinstance(node, list):
@@ -309,13 +319,13 @@ def apply_overrides(raw: dict, overrides: list[str]) -> dict:
                 continue
             existing = node.setdefault(part, {})
             if not isinstance(existing, (dict, list)):
-                raise CaseError([(".".join(path), _MISSING,
-                                  f"`{part}` is a value, not a section")], "override")
+                raise CaseError([(dotted, _MISSING, f"`{part}` is a value, not a section")],
+                                "override")
             node = existing
         if isinstance(node, list):
-            node[int(path[-1])] = value
+            node[int(path[-1])] = copy.deepcopy(value)
         else:
-            node[path[-1]] = value
+            node[path[-1]] = copy.deepcopy(value)
     return data
 
 

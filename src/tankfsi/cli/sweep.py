@@ -1,0 +1,72 @@
+"""`tankfsi sweep`: parameter sweeps on Dask, resumable."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..case import CaseError
+from ..runfolder import MARKER, write_text_atomic
+from ..sweeps import (expand, pending_cases, read_spec, record_invalid, run_cases,
+                      write_results)
+from .common import OutputOpt, QuietOpt, fail, out, progress_bar
+
+
+def sweep(spec_file: Annotated[Path, typer.Argument(help="sweep spec (TOML)")],
+          output: OutputOpt,
+          scheduler: Annotated[str | None, typer.Option(
+              help="address of a running Dask scheduler (default: a local cluster)")] = None,
+          workers: Annotated[int | None, typer.Option(
+              help="local workers (default: one per core)")] = None,
+          retry_failed: Annotated[bool, typer.Option(
+              help="run failed cases again")] = False,
+          quiet: QuietOpt = False) -> None:
+    """Run a base case over a grid of overrides; rerun the same command to resume."""
+    try:
+        spec, base = read_spec(spec_file)
+        cases = expand(spec, base)
+    except CaseError as err:
+        fail(str(err))
+    identity = json.dumps({"spec": spec.model_dump(mode="json"), "base": str(base)},
+                          indent=1, sort_keys=True)
+    _claim_folder(output, identity)
+    cases_dir = output / "cases"
+    cases_dir.mkdir(exist_ok=True)
+    for case in cases:
+        if case.case_toml is None and not (cases_dir / case.key).exists():
+            record_invalid(case, cases_dir)
+    todo = [c for c in pending_cases(cases, cases_dir, retry_failed) if c.case_toml]
+    write_results(cases, output)
+    done = {"n": 0}
+    with progress_bar(quiet, f"sweep ({len(todo)} to run)", max(len(todo), 1)) as advance:
+        def on_done(record):
+            done["n"] += 1
+            write_results(cases, output)
+            advance(done["n"], f"{record['key']} {record['status']}")
+
+        run_cases(spec, todo, cases_dir, on_done, scheduler=scheduler, workers=workers)
+    table = write_results(cases, output)
+    status = [json.loads((cases_dir / c.key / "record.json").read_text())["status"]
+              for c in cases]
+    if not quiet:
+        out.print(f"sweep: {len(cases)} cases ({status.count('ok')} ok, {status.count('failed')}"
+                  f" failed, {status.count('invalid')} invalid; {len(todo)} run now) -> {table}")
+
+
+def _claim_folder(output: Path, identity: str) -> None:
+    """A sweep folder is resumable: reuse it only for the same spec."""
+    marker = output / "sweep.json"
+    if output.exists() and any(output.iterdir()):
+        if not marker.exists():
+            fail(f"output folder {output} is not empty and holds no sweep; choose another "
+                 "-o/--output")
+        if marker.read_text() != identity:
+            fail(f"output folder {output} holds a different sweep (spec or base case changed); "
+                 "choose another -o/--output")
+        return
+    output.mkdir(parents=True, exist_ok=True)
+    (output / MARKER).write_text("written by tankfsi\n")
+    write_text_atomic(marker, identity)

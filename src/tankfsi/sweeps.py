@@ -1,0 +1,227 @@
+"""Parameter sweeps: a base case plus a grid (and/or list) of field overrides, each case run
+through the same analysis function as the CLI command, on Dask.
+
+Spec file (TOML; paths relative to the spec file; SI units like every case):
+
+    base = "../cases/paper/one_baffle.toml"
+    analysis = "run"                      # any name of tankfsi.analyses
+    [set]                                 # fixed overrides for every case
+    "numerics.end_time" = 0.03
+    [grid]                                # cartesian product of these values
+    "baffles.heights" = [[0.1], [0.3], [0.5]]
+    "baffles.hole_diameter" = [0.1, 0.2, 0.3]
+    [[cases]]                             # optional explicit override tables, crossed with the grid
+    "fuel.fill_height" = 0.8
+
+Safety: each case runs in `OUT/cases/.partial-<key>` and is renamed to `OUT/cases/<key>` when it
+has finished (ok or failed), `key` = hash of the analysis and the resolved case. A rerun skips
+finished cases and re-runs only those that never finished, so a killed sweep resumes with no
+case lost or run twice. Invalid cases are recorded with their validation error. The results
+table (`results.csv`, `results.parquet`) is rebuilt atomically after every finished case.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import shutil
+import time
+import tomllib
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from .case import CaseError, case_from_dict, read_raw, resolved_toml, set_fields
+from .runfolder import RunFolder, write_text_atomic
+
+RECORD = "record.json"
+
+
+class SweepSpec(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    base: Path = Field(description="base case file, relative to the spec file")
+    analysis: str = Field("run", description="analysis run for every case")
+    set: dict[str, Any] = Field({}, description="overrides applied to every case")
+    grid: dict[str, list[Any]] = Field({}, description="cartesian product of field values")
+    cases: list[dict[str, Any]] = Field([], description="explicit override tables")
+
+
+@dataclass(frozen=True)
+class SweepCase:
+    key: str
+    overrides: dict[str, Any]
+    case_toml: str | None  # None when the case is invalid
+    error: str | None = None
+
+
+def read_spec(path: Path) -> tuple[SweepSpec, Path]:
+    """The spec and the absolute base-case path."""
+    path = Path(path)
+    try:
+        spec = SweepSpec.model_validate(tomllib.loads(path.read_text()))
+    except FileNotFoundError:
+        raise CaseError([("(file)", str(path), "no such sweep spec")], "sweep spec") from None
+    except (tomllib.TOMLDecodeError, ValueError) as err:
+        raise CaseError([("(spec)", str(path), str(err).replace("\n", " "))],
+                        f"sweep spec {path}") from None
+    return spec, (path.parent / spec.base).resolve()
+
+
+def expand(spec: SweepSpec, base_file: Path) -> list[SweepCase]:
+    """All cases of a sweep, validated; invalid ones carry their error."""
+    raw = read_raw(base_file)
+    names = list(spec.grid)
+    points = [dict(zip(names, values)) for values in itertools.product(*spec.grid.values())]
+    combos = [{**spec.set, **g, **c} for g in points for c in (spec.cases or [{}])]
+    out = []
+    for overrides in combos:
+        try:
+            case = case_from_dict(set_fields(raw, overrides), "sweep case")
+        except CaseError as err:
+            out.append(SweepCase(_hash("invalid", json.dumps(overrides, sort_keys=True)),
+                                 overrides, None, str(err)))
+            continue
+        text = resolved_toml(case)
+        out.append(SweepCase(_hash(spec.analysis, text), overrides, text))
+    return out
+
+
+def _hash(*parts: str) -> str:
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
+
+
+# ----------------------------------------------------------------------------------------------
+# Execution (the worker side)
+
+
+def execute_case(analysis: str, case_toml: str, cases_dir: str, key: str,
+                 overrides: dict) -> dict:
+    """Run one case into its partial folder, record the outcome, rename to the final folder."""
+    from .analyses import get_analysis
+
+    final = Path(cases_dir) / key
+    partial = Path(cases_dir) / f".partial-{key}"
+    if partial.exists():
+        shutil.rmtree(partial)
+    folder = RunFolder(partial)
+    folder.log(f"sweep case {key}: start ({analysis})")
+    started = time.perf_counter()
+    record = {"key": key, "analysis": analysis, "overrides": overrides}
+    try:
+        summary = get_analysis(analysis)(case_from_dict(tomllib.loads(case_toml)), folder)
+        record.update(status="ok", summary=summary)
+    except Exception as err:  # a failed case is a result of the sweep, not its end
+        record.update(status="failed", error=f"{type(err).__name__}: {err}",
+                      traceback=traceback.format_exc(limit=6))
+    record["wall_time_s"] = time.perf_counter() - started
+    folder.log(f"sweep case {key}: {record['status']} in {record['wall_time_s']:.3f} s")
+    write_text_atomic(partial / RECORD, json.dumps(record, indent=1, default=float))
+    partial.rename(final)
+    return record
+
+
+# ----------------------------------------------------------------------------------------------
+# Driver
+
+
+def pending_cases(cases: list[SweepCase], cases_dir: Path, retry_failed: bool) -> list[SweepCase]:
+    todo = []
+    for case in cases:
+        record_file = cases_dir / case.key / RECORD
+        if record_file.exists():
+            status = json.loads(record_file.read_text())["status"]
+            if not (retry_failed and status == "failed"):
+                continue
+            shutil.rmtree(cases_dir / case.key)
+        todo.append(case)
+    return todo
+
+
+def record_invalid(case: SweepCase, cases_dir: Path) -> None:
+    folder = cases_dir / case.key
+    folder.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(folder / RECORD, json.dumps(
+        {"key": case.key, "analysis": None, "overrides": case.overrides, "status": "invalid",
+         "error": case.error, "wall_time_s": 0.0}, indent=1))
+
+
+def run_cases(spec: SweepSpec, todo: list[SweepCase], cases_dir: Path, on_done,
+              scheduler: str | None = None, workers: int | None = None,
+              processes: bool = True) -> None:
+    """Run the valid pending cases on a Dask cluster; `on_done(record)` after each one."""
+    from distributed import Client, LocalCluster, as_completed
+
+    runnable = [c for c in todo if c.case_toml is not None]
+    if not runnable:
+        return
+    if scheduler:
+        client, cluster = Client(scheduler), None
+    else:
+        import os
+
+        n = workers or min(os.cpu_count() or 1, len(runnable))
+        network = {"host": "127.0.0.1"} if processes else {}  # threads: in-process transport
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
+                               dashboard_address=None, **network)
+        client = Client(cluster)
+    try:
+        futures = [client.submit(execute_case, spec.analysis, c.case_toml, str(cases_dir),
+                                 c.key, c.overrides, key=f"tankfsi-{c.key}", pure=False)
+                   for c in runnable]
+        for future in as_completed(futures):
+            on_done(future.result())
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def results_table(cases: list[SweepCase], cases_dir: Path):
+    """One row per case: key, status, error, the overrides, every summary metric (flattened)."""
+    import pandas as pd
+
+    rows = []
+    for case in cases:
+        record_file = cases_dir / case.key / RECORD
+        if not record_file.exists():
+            rows.append({"key": case.key, "status": "pending",
+                         **_flat(case.overrides, "set")})
+            continue
+        record = json.loads(record_file.read_text())
+        rows.append({"key": case.key, "status": record["status"],
+                     "error": record.get("error", ""), "wall_time_s": record["wall_time_s"],
+                     **_flat(case.overrides, "set"), **_flat(record.get("summary", {}), "")})
+    return pd.DataFrame(rows)
+
+
+def _flat(data: dict, prefix: str) -> dict:
+    out = {}
+    for key, value in data.items():
+        name = f"{prefix}.{key}" if prefix else key
+        if isinstance(value, dict):
+            out.update(_flat(value, name))
+        elif isinstance(value, (list, tuple)):
+            out[name] = json.dumps(value)
+        else:
+            out[name] = value
+    return out
+
+
+def write_results(cases: list[SweepCase], out_dir: Path) -> Path:
+    table = results_table(cases, out_dir / "cases")
+    csv_path = out_dir / "results.csv"
+    write_text_atomic(csv_path, table.to_csv(index=False))
+    try:
+        from .runfolder import atomic_path
+
+        with atomic_path(out_dir / "results.parquet") as tmp:
+            table.astype({c: str for c in table.columns if table[c].dtype == object}).to_parquet(
+                tmp, index=False)
+    except ImportError:  # pyarrow missing: CSV only
+        pass
+    return csv_path

@@ -1,0 +1,116 @@
+"""Sweeps: grid expansion, a 6-case sweep on a 2-worker LocalCluster, resume after a kill
+(no case lost or run twice), failing and invalid cases recorded while the others finish."""
+
+import json
+import os
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from tankfsi.analyses import register
+from tankfsi.cli import app
+from tankfsi.sweeps import expand, read_spec, run_cases
+
+
+def _spec(tmp_path, cases_dir, analysis="mesh", extra=""):
+    spec = tmp_path / "sweep.toml"
+    spec.write_text(f'base = "{cases_dir / "quick.toml"}"\nanalysis = "{analysis}"\n'
+                    '[set]\n"numerics.element_size" = 0.04\n'
+                    '[grid]\n"baffles.count" = [0, 1, 2]\n"baffles.hole_diameter" = [0.1, 0.3]\n'
+                    + extra)
+    return spec
+
+
+def _start_counts(out):
+    counts = {}
+    for folder in (out / "cases").iterdir():
+        log = folder / "run.log"
+        if log.exists():
+            counts[folder.name] = log.read_text().count(": start")
+    return counts
+
+
+def test_grid_expansion_and_keys(tmp_path, cases_dir):
+    spec, base = read_spec(_spec(tmp_path, cases_dir))
+    cases = expand(spec, base)
+    assert len(cases) == 6
+    assert len({c.key for c in cases}) == 6
+    assert {(c.overrides["baffles.count"], c.overrides["baffles.hole_diameter"])
+            for c in cases} == {(n, d) for n in (0, 1, 2) for d in (0.1, 0.3)}
+    assert expand(spec, base)[3].key == cases[3].key  # deterministic
+
+
+def test_six_case_sweep_two_workers_and_resume(tmp_path, cases_dir):
+    spec = _spec(tmp_path, cases_dir)
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["sweep", str(spec), "-o", str(out), "--workers", "2",
+                                      "-q"])
+    assert result.exit_code == 0, result.output
+    table = pd.read_csv(out / "results.csv")
+    assert len(table) == 6 and set(table.status) == {"ok"}
+    assert table["fuel_volume_m3"].between(0.1130, 0.1131).all()
+    assert set(pd.read_parquet(out / "results.parquet").key) == set(table.key)
+    assert set(_start_counts(out).values()) == {1}
+
+    # simulate a kill: two finished cases never finished, one was half-written
+    keys = sorted(table.key)
+    for key in keys[:2]:
+        os.rename(out / "cases" / key, out / "cases" / f".partial-{key}")
+    (out / "cases" / f".partial-{keys[0]}" / "record.json").unlink()
+    untouched = (out / "cases" / keys[3] / "record.json").stat().st_mtime_ns
+    again = CliRunner().invoke(app, ["sweep", str(spec), "-o", str(out), "--workers", "2"])
+    assert again.exit_code == 0, again.output
+    assert "2 run now" in again.output
+    assert (out / "cases" / keys[3] / "record.json").stat().st_mtime_ns == untouched
+    counts = _start_counts(out)
+    assert len(counts) == 6 and set(counts.values()) == {1}  # fresh folders for the 2 re-runs
+    assert not list((out / "cases").glob(".partial-*"))
+    assert set(pd.read_csv(out / "results.csv").status) == {"ok"}
+    # a third run has nothing to do
+    third = CliRunner().invoke(app, ["sweep", str(spec), "-o", str(out)])
+    assert "0 run now" in third.output
+
+
+@register("test-flaky")
+def _flaky(case, folder):
+    if case.baffles.count == 1:
+        raise RuntimeError("staggered coupling diverged (test)")
+    return {"baffles": case.baffles.count}
+
+
+def test_failed_and_invalid_cases_are_recorded(tmp_path, cases_dir):
+    extra = '[[cases]]\n"fuel.fill_height" = 0.9\n[[cases]]\n"fuel.fill_height" = 1.5\n'
+    spec, base = read_spec(_spec(tmp_path, cases_dir, "test-flaky", extra))
+    cases = expand(spec, base)
+    assert len(cases) == 12 and sum(c.case_toml is None for c in cases) == 6
+    cases_dir_out = tmp_path / "out" / "cases"
+    cases_dir_out.mkdir(parents=True)
+    records = []
+    run_cases(spec, cases, cases_dir_out, records.append, workers=2, processes=False)
+    status = sorted(r["status"] for r in records)
+    assert status == ["failed"] * 2 + ["ok"] * 4
+    failed = [r for r in records if r["status"] == "failed"]
+    assert all("diverged" in r["error"] for r in failed)
+    from tankfsi.sweeps import record_invalid, write_results
+
+    for c in cases:
+        if c.case_toml is None:
+            record_invalid(c, cases_dir_out)
+    table = pd.read_csv(write_results(cases, tmp_path / "out"))
+    assert sorted(table.status.value_counts().items()) == [("failed", 2), ("invalid", 6),
+                                                           ("ok", 4)]
+    assert table[table.status == "invalid"].error.str.contains("fuel.fill_height").all()
+
+
+def test_sweep_refuses_foreign_folder(tmp_path, cases_dir):
+    spec = _spec(tmp_path, cases_dir)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("x")
+    result = CliRunner().invoke(app, ["sweep", str(spec), "-o", str(out)])
+    assert result.exit_code == 2 and "holds no sweep" in result.output
+    bad = tmp_path / "bad.toml"
+    bad.write_text('base = "x.toml"\nunknown = 1\n')
+    result = CliRunner().invoke(app, ["sweep", str(bad), "-o", str(tmp_path / "o2")])
+    assert result.exit_code == 2 and "unknown" in result.output
