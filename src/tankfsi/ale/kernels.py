@@ -1,0 +1,174 @@
+"""Numba node and cell loops of the ALE mesh motion (connectivity fixed, arrays contiguous).
+
+Meshes are 4-node quadrilaterals in the (r, z) meridian plane; the interior averaging kernel is
+dimension-generic (any `dim`, any neighbour lists), the cell kernels are the 2D quad ones
+(hexahedra arrive with the 3D model).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+TWO_PI = 2.0 * math.pi
+
+
+# ----------------------------------------------------------------------------------------------
+# Cell measures: quality, Courant length, volume
+
+
+@njit(cache=True)
+def quad_scaled_jacobians(points, cells, out):
+    """Scaled Jacobian of each quad: min over its corners of sin(corner angle) =
+    (e_next x e_prev) / (|e_next| |e_prev|). 1 for a rectangle, <= 0 once a corner folds."""
+    for c in range(cells.shape[0]):
+        worst = 1.0
+        for k in range(4):
+            a, b, p = cells[c, k], cells[c, (k + 1) % 4], cells[c, (k + 3) % 4]
+            ex, ey = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1]
+            fx, fy = points[p, 0] - points[a, 0], points[p, 1] - points[a, 1]
+            norm = math.sqrt((ex * ex + ey * ey) * (fx * fx + fy * fy))
+            sj = (ex * fy - ey * fx) / norm if norm > 0.0 else -1.0
+            worst = min(worst, sj)
+        out[c] = worst
+    return out
+
+
+@njit(cache=True)
+def min_scaled_jacobian(points, cells):
+    """(smallest scaled Jacobian over all quads, index of that quad)."""
+    sj = quad_scaled_jacobians(points, cells, np.empty(cells.shape[0]))
+    worst = int(np.argmin(sj))
+    return sj[worst], worst
+
+
+@njit(cache=True)
+def min_node_distance(points, cells):
+    """h of Eq. (37): smallest distance between two nodes of one cell (4 edges, 2 diagonals).
+    The diagonals make a cell sheared flat visible even when its edges keep their length."""
+    h2 = np.inf
+    for c in range(cells.shape[0]):
+        for i in range(4):
+            for j in range(i + 1, 4):
+                a, b = cells[c, i], cells[c, j]
+                dx, dy = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1]
+                h2 = min(h2, dx * dx + dy * dy)
+    return math.sqrt(h2)
+
+
+@njit(cache=True)
+def axisymmetric_volume(points, cells):
+    """2 pi int r dA over the straight-sided quads (Pappus, exact for polygons)."""
+    total = 0.0
+    for c in range(cells.shape[0]):
+        for k in range(4):
+            a, b = cells[c, k], cells[c, (k + 1) % 4]
+            ra, za, rb, zb = points[a, 0], points[a, 1], points[b, 0], points[b, 1]
+            total += (ra + rb) * (ra * zb - rb * za)
+    return TWO_PI * total / 6.0
+
+
+@njit(cache=True)
+def axisymmetric_volume_dz(points, cells, nodes):
+    """d(volume)/d(z_A) summed over `nodes`: the volume is linear in the z co-ordinates, so a
+    common vertical shift delta of these nodes changes it by exactly delta times this sum."""
+    shifted = np.zeros(points.shape[0], dtype=np.bool_)
+    for a in nodes:
+        shifted[a] = True
+    total = 0.0
+    for c in range(cells.shape[0]):
+        for k in range(4):
+            a = cells[c, k]
+            if shifted[a]:
+                p, n = cells[c, (k + 3) % 4], cells[c, (k + 1) % 4]
+                ra, rp, rn = points[a, 0], points[p, 0], points[n, 0]
+                total += (rp + ra) * rp - (ra + rn) * rn
+    return TWO_PI * total / 6.0
+
+
+# ----------------------------------------------------------------------------------------------
+# Smoothing sweeps (Gauss-Seidel, node by node). Both average node *offsets* from a reference
+# mesh `ref`: x_A = ref_A + mean_M (x_M - ref_M). With ref = 0 this is the literal simple
+# averaging of Eqs. (34)-(35); with ref = the initial mesh it averages displacements (D31).
+
+
+@njit(cache=True)
+def interior_sweep(x, ref, nodes, indptr, indices, d):
+    """Eq. (35) for the interior nodes: each moves to the average of the other nodes of the
+    cells supporting it (CSR lists). Writes the move |x^l - x^(l-1)| of each node into d."""
+    dim = x.shape[1]
+    shift = np.empty(dim)
+    for a in nodes:
+        m = indptr[a + 1] - indptr[a]
+        shift[:] = 0.0
+        for q in range(indptr[a], indptr[a + 1]):
+            b = indices[q]
+            for k in range(dim):
+                shift[k] += x[b, k] - ref[b, k]
+        move2 = 0.0
+        for k in range(dim):
+            new = ref[a, k] + shift[k] / m
+            move2 += (new - x[a, k]) ** 2
+            x[a, k] = new
+        d[a] = math.sqrt(move2)
+
+
+@njit(cache=True)
+def chain_sweep(x, curve, curve_s, chain_ptr, chain_nodes, sigma, t, d):
+    """Eq. (34) along each boundary chain (2D: a boundary curve between two corners).
+
+    The tangential co-ordinate of a node is its normalised arc length t along the curve through
+    the chain's positions after (S1) (`curve`, cumulative lengths `curve_s`); t moves to the
+    average of its two chain neighbours (offsets from the reference parameters `sigma`), and the
+    normal position follows from the curve: the node is placed on it at the new t.
+    End nodes (corners) keep t = 0 and t = 1.
+    """
+    for ch in range(chain_ptr.shape[0] - 1):
+        lo, hi = chain_ptr[ch], chain_ptr[ch + 1]
+        length = curve_s[hi - 1]
+        for q in range(lo + 1, hi - 1):
+            t[q] = sigma[q] + 0.5 * ((t[q - 1] - sigma[q - 1]) + (t[q + 1] - sigma[q + 1]))
+            a = chain_nodes[q]
+            r, z = point_on_curve(curve, curve_s, lo, hi, t[q] * length)
+            d[a] = math.hypot(r - x[a, 0], z - x[a, 1])
+            x[a, 0], x[a, 1] = r, z
+
+
+@njit(cache=True)
+def point_on_curve(curve, curve_s, lo, hi, s):
+    """Point at arc length s on the polyline curve[lo:hi] (cumulative lengths curve_s)."""
+    j = np.searchsorted(curve_s[lo:hi], s) + lo
+    j = min(max(j, lo + 1), hi - 1)
+    seg = curve_s[j] - curve_s[j - 1]
+    w = (s - curve_s[j - 1]) / seg if seg > 0.0 else 0.0
+    return (curve[j - 1, 0] + w * (curve[j, 0] - curve[j - 1, 0]),
+            curve[j - 1, 1] + w * (curve[j, 1] - curve[j - 1, 1]))
+
+
+@njit(cache=True)
+def chain_curves(x, chain_ptr, chain_nodes, curve, curve_s, t):
+    """Polyline through the current chain positions: points, cumulative arc length and the
+    normalised arc-length parameter t of each chain node."""
+    for ch in range(chain_ptr.shape[0] - 1):
+        lo, hi = chain_ptr[ch], chain_ptr[ch + 1]
+        curve_s[lo] = 0.0
+        for q in range(lo, hi):
+            a = chain_nodes[q]
+            curve[q, 0], curve[q, 1] = x[a, 0], x[a, 1]
+            if q > lo:
+                curve_s[q] = curve_s[q - 1] + math.hypot(curve[q, 0] - curve[q - 1, 0],
+                                                         curve[q, 1] - curve[q - 1, 1])
+        length = curve_s[hi - 1]
+        for q in range(lo, hi):
+            t[q] = curve_s[q] / length if length > 0.0 else 0.0
+        t[hi - 1] = 1.0
+
+
+@njit(cache=True)
+def copy_ties(x, tie_from, tie_to):
+    """Duplicated slit nodes take the position of their representative copy."""
+    for k in range(tie_from.shape[0]):
+        x[tie_to[k], 0] = x[tie_from[k], 0]
+        x[tie_to[k], 1] = x[tie_from[k], 1]

@@ -1,0 +1,204 @@
+"""ALE mesh motion of the fuel: the remeshing of the paper's Section 3.2 (Figure 4).
+
+One call of `ALEMotion.step` per time step:
+(S1)   every node moves with v*, Eq. (33);
+       smoothing is needed when the Courant step of the moved mesh falls to eps_T times the
+       initial one, Eqs. (37)-(38) (and, decision D33, when the mesh quality falls too low);
+(S2-1) boundary nodes: tangential simple averaging along their boundary curve, Eq. (34);
+(S2-2) interior nodes: simple averaging, Eq. (35); (S2-1)/(S2-2) repeat until Eq. (39);
+       the free surface is shifted to restore the initial fuel volume, Eq. (36);
+       mesh velocity v_hat = (x^F - x^c)/dt; the quality monitor refuses a mesh about to fold.
+Decisions D30-D35 in docs/decisions.md.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..case import Fuel
+from ..mesh.core import FuelMesh
+from . import kernels as k
+from .topology import node_roles
+
+log = logging.getLogger("tankfsi.ale")
+
+DEFAULT_SOUND_SPEED = math.sqrt(Fuel().bulk_modulus / Fuel().density)  # 1643 m/s (Table I)
+VOLUME_TOLERANCE = 1e-12  # relative fuel-volume error left by the correction, Eq. (36)
+
+
+class MeshInversionError(RuntimeError):
+    """The next mesh would have a (nearly) folded cell. `last_good_points` is the mesh of the
+    previous step (the input of the refused step), `attempted_points` the refused one."""
+
+    def __init__(self, message, last_good_points, attempted_points, cell, scaled_jacobian):
+        super().__init__(message)
+        self.last_good_points = last_good_points
+        self.attempted_points = attempted_points
+        self.cell = cell
+        self.scaled_jacobian = scaled_jacobian
+
+
+@dataclass
+class ALEUpdate:
+    points: np.ndarray  # final node positions x^F, (n, 2)
+    mesh_velocity: np.ndarray  # v_hat^n = (x^F - x^c)/dt, (n, 2)
+    smoothed: bool
+    iterations: int  # smoothing iterations of (S2-1)/(S2-2), 0 if not smoothed
+    volume_correction: float  # Delta V corrected by Eq. (36), m^3 (axisymmetric, 2 pi r)
+    min_scaled_jacobian: float  # of the final mesh
+    trigger: str = ""  # why it smoothed: 'courant' (Eq. (38)), 'quality' (D33), 'every_step'
+    critical_time_step: float = math.inf  # Eq. (37) of the final mesh, s
+    max_smoothing_shift: float = 0.0  # largest |x^F - x^0| of the smoothing, m
+
+
+class ALEMotion:
+    """Mesh motion of one fuel mesh. Connectivity, node roles and neighbour lists are built
+    once; `step` is allocation-light and runs in numba kernels.
+
+    numerics: the case's `numerics` section (eps_T, eps_S, smoothing, peak_flow_velocity).
+    wall_slip: wetted walls slide (inviscid checks) instead of staying attached (D30).
+    sound_speed: c of Eq. (37), m/s (default sqrt(kappa/rho_F) of Table I).
+    smoothing_form: 'displacement' averages node displacements from the initial mesh (D31,
+        keeps the designed grading); 'position' averages positions literally.
+    quality_trigger: also smooth when the min scaled Jacobian falls below it (D33; 0 = off).
+    inversion_limit: refuse a mesh whose min scaled Jacobian is at or below it (D35).
+    max_iterations: cap of the smoothing iterations (D34).
+    """
+
+    def __init__(self, mesh: FuelMesh, numerics, wall_slip: bool = False,
+                 sound_speed: float = DEFAULT_SOUND_SPEED, *,
+                 smoothing_form: str = "displacement", quality_trigger: float = 0.6,
+                 inversion_limit: float = 0.05, max_iterations: int = 50):
+        if not mesh.axisymmetric:
+            raise NotImplementedError("the ALE volume correction is axisymmetric (2 pi r dA)")
+        if smoothing_form not in ("displacement", "position"):
+            raise ValueError(f"smoothing_form must be 'displacement' or 'position', "
+                             f"got {smoothing_form!r}")
+        self.cells = np.ascontiguousarray(mesh.cells, dtype=np.int64)
+        self.roles = node_roles(mesh, wall_slip)
+        self.mode = numerics.smoothing
+        self.eps_S = numerics.eps_S
+        self.signal_speed = sound_speed + numerics.peak_flow_velocity  # c + u of Eq. (37)
+        self.quality_trigger = quality_trigger
+        self.inversion_limit = inversion_limit
+        self.max_iterations = max_iterations
+        initial = np.ascontiguousarray(mesh.points, dtype=float)
+        self.initial_volume = k.axisymmetric_volume(initial, self.cells)
+        self.initial_time_step = self.critical_time_step(initial)  # (dt)_ini
+        self.preset_time_step = numerics.eps_T * self.initial_time_step  # Eq. (38)
+        self._prepare_smoothing(initial, smoothing_form == "displacement")
+        self.smoothing_events = 0
+
+    def _prepare_smoothing(self, initial, average_displacements):
+        n_chain = len(self.roles.chain_nodes)
+        self.reference = initial.copy() if average_displacements else np.zeros_like(initial)
+        self.sigma = np.zeros(n_chain)
+        if average_displacements:
+            k.chain_curves(initial, self.roles.chain_ptr, self.roles.chain_nodes,
+                           np.empty((n_chain, 2)), np.empty(n_chain), self.sigma)
+        self._curve, self._curve_s = np.empty((n_chain, 2)), np.empty(n_chain)
+        self._t, self._d = np.empty(n_chain), np.zeros(len(initial))
+
+    # ------------------------------------------------------------------------------------------
+
+    def critical_time_step(self, points: np.ndarray) -> float:
+        """(dt)_crit = h/(c + u), Eq. (37), h = smallest distance between nodes of one cell."""
+        return k.min_node_distance(points, self.cells) / self.signal_speed
+
+    def volume(self, points: np.ndarray) -> float:
+        return k.axisymmetric_volume(points, self.cells)
+
+    def step(self, points: np.ndarray, v_star: np.ndarray, dt: float) -> ALEUpdate:
+        """One remeshing step from the current positions x^c with the extrapolated v*."""
+        x = self.lagrangian_move(points, v_star, dt)
+        trigger = self.smoothing_trigger(x)
+        iterations, shift = self.smooth(x) if trigger else (0, 0.0)
+        if trigger:
+            self.smoothing_events += 1
+        dv = self.correct_volume(x)
+        quality, worst = k.min_scaled_jacobian(x, self.cells)
+        if quality <= self.inversion_limit:
+            raise self._inversion_error(points, x, worst, quality, trigger)
+        if trigger:
+            log.info("ALE smoothing (%s): %d iterations, largest shift %.3g m, volume change "
+                     "corrected %.3g m^3, min scaled Jacobian %.3f", trigger, iterations, shift,
+                     dv, quality)
+        return ALEUpdate(points=x, mesh_velocity=(x - points) / dt, smoothed=bool(trigger),
+                         iterations=iterations, volume_correction=dv,
+                         min_scaled_jacobian=quality, trigger=trigger,
+                         critical_time_step=self.critical_time_step(x),
+                         max_smoothing_shift=shift)
+
+    def lagrangian_move(self, points, v_star, dt) -> np.ndarray:
+        """(S1), Eq. (33): x^0 = x^c + v* dt, then the exact constraints: r = 0 on the axis and
+        the two copies of a slit node at their common mean (they are one shell node)."""
+        x = points + dt * v_star
+        x[self.roles.axis, 0] = 0.0
+        pair = 0.5 * (x[self.roles.tie_from] + x[self.roles.tie_to])
+        x[self.roles.tie_from] = pair
+        x[self.roles.tie_to] = pair
+        return x
+
+    def smoothing_trigger(self, x) -> str:
+        """'' or the reason to smooth: Eq. (38) (dt)_crit <= eps_T (dt)_ini, or quality (D33)."""
+        if self.mode == "never":
+            return ""
+        if self.mode == "every_step":
+            return "every_step"
+        if self.critical_time_step(x) <= self.preset_time_step:
+            return "courant"
+        if self.quality_trigger > 0 and k.min_scaled_jacobian(x, self.cells)[0] < self.quality_trigger:
+            return "quality"
+        return ""
+
+    def smooth(self, x) -> tuple[int, float]:
+        """(S2): iterate (S2-1) boundary and (S2-2) interior averaging until Eq. (39), read as
+        max_A d_A^(l) <= eps_S max_A d_A^(1) (D34). Works in place; returns (iterations,
+        largest total shift)."""
+        r = self.roles
+        x0 = x.copy()
+        k.chain_curves(x, r.chain_ptr, r.chain_nodes, self._curve, self._curve_s, self._t)
+        first = 0.0
+        for iteration in range(1, self.max_iterations + 1):
+            self._d[:] = 0.0
+            k.chain_sweep(x, self._curve, self._curve_s, r.chain_ptr, r.chain_nodes, self.sigma,
+                          self._t, self._d)  # (S2-1), Eq. (34)
+            k.copy_ties(x, r.tie_from, r.tie_to)
+            k.interior_sweep(x, self.reference, r.interior, r.indptr, r.indices, self._d)  # Eq. (35)
+            largest = self._d.max()
+            if iteration == 1:
+                first = largest
+            if largest <= self.eps_S * first:  # Eq. (39)
+                break
+        return iteration, float(np.sqrt(((x - x0) ** 2).sum(axis=1)).max())
+
+    def correct_volume(self, x) -> float:
+        """Eq. (36): shift the free surface vertically by -Delta V / Area so that the fuel keeps
+        its initial volume. The volume is linear in the z co-ordinates, so Area = dV/d(shift)
+        (= pi R^2 for a whole flat surface) makes one shift exact; a second one removes
+        round-off. Returns the volume change corrected, m^3."""
+        nodes = self.roles.surface_shifted
+        area = k.axisymmetric_volume_dz(x, self.cells, nodes)
+        change = k.axisymmetric_volume(x, self.cells) - self.initial_volume
+        corrected = 0.0
+        for _ in range(3):
+            if abs(change) <= VOLUME_TOLERANCE * self.initial_volume:
+                break
+            x[nodes, 1] -= change / area
+            corrected += change
+            change = k.axisymmetric_volume(x, self.cells) - self.initial_volume
+        return corrected
+
+    def _inversion_error(self, points, x, cell, quality, trigger) -> MeshInversionError:
+        centre = x[self.cells[cell]].mean(axis=0)
+        how = f"after smoothing ({trigger})" if trigger else f"without smoothing (mode {self.mode})"
+        return MeshInversionError(
+            f"ALE mesh about to fold: cell {cell} near (r, z) = ({centre[0]:.4g}, "
+            f"{centre[1]:.4g}) m has scaled Jacobian {quality:.3g} <= {self.inversion_limit} "
+            f"{how}. The last good mesh is kept (.last_good_points); reduce the time step, "
+            f"enable smoothing or refine the mesh.",
+            points.copy(), x, cell, quality)

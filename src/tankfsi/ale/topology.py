@@ -1,0 +1,118 @@
+"""What each fuel node may do during the ALE mesh motion, computed once (connectivity is fixed).
+
+- interior nodes: simple averaging over the other nodes of their supporting cells, Eq. (35),
+  neighbour lists in CSR form;
+- sliding boundary nodes: tangential averaging along their boundary curve, Eq. (34); they are
+  grouped in *chains*, the node sequences of one boundary curve between two corners;
+- fixed nodes: corners, and wetted structure nodes under no-slip (attached to their shell node,
+  decision D30); they keep their (S1) position;
+- ties: duplicated slit nodes (decision D4), which must coincide on both baffle faces;
+- the free-surface nodes that the volume correction, Eq. (36), shifts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..mesh.core import FuelMesh
+
+ALWAYS_SLIDING = ("free_surface", "axis")  # D30: the axis is a symmetry line, the surface free
+
+
+@dataclass(frozen=True)
+class NodeRoles:
+    interior: np.ndarray  # node ids smoothed by Eq. (35)
+    indptr: np.ndarray  # CSR neighbour lists of every node (used for interior nodes)
+    indices: np.ndarray
+    chain_ptr: np.ndarray  # chain c is chain_nodes[chain_ptr[c]:chain_ptr[c + 1]], corners at ends
+    chain_nodes: np.ndarray
+    tie_from: np.ndarray  # representative copy of each duplicated slit node ...
+    tie_to: np.ndarray  # ... and its twin
+    axis: np.ndarray  # nodes on r = 0
+    surface_shifted: np.ndarray  # free-surface nodes moved by the volume correction, Eq. (36)
+
+
+def node_roles(mesh: FuelMesh, wall_slip: bool) -> NodeRoles:
+    if mesh.dim != 2:
+        raise NotImplementedError("ALE boundary chains are 2D (r, z); 3D surfaces come later")
+    wetted = [name for name in mesh.tags if name not in ALWAYS_SLIDING]
+    sliding = list(ALWAYS_SLIDING) + (wetted if wall_slip else [])
+    corners = corner_nodes(mesh)
+    chains = [c for name in sliding for c in boundary_chains(mesh, name, corners)]
+    boundary = np.unique(mesh.facets)
+    interior = np.setdiff1d(np.arange(len(mesh.points)), boundary)
+    indptr, indices = cell_neighbours(mesh.cells, len(mesh.points))
+    tie_from, tie_to = duplicated_nodes(mesh.points)
+    surface = mesh.boundary_nodes("free_surface")
+    pinned = np.concatenate([mesh.boundary_nodes(n) for n in wetted]) if not wall_slip else []
+    return NodeRoles(
+        interior=interior,
+        indptr=indptr,
+        indices=indices,
+        chain_ptr=np.cumsum([0] + [len(c) for c in chains]).astype(np.int64),
+        chain_nodes=np.concatenate(chains).astype(np.int64) if chains else np.zeros(0, np.int64),
+        tie_from=tie_from,
+        tie_to=tie_to,
+        axis=mesh.boundary_nodes("axis"),
+        surface_shifted=np.setdiff1d(surface, pinned),  # D32: pinned contact line, no-slip
+    )
+
+
+def cell_neighbours(cells: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """CSR lists: for node A, all nodes but A of the cells supporting A (m_A of Eq. (35))."""
+    k = cells.shape[1]
+    rows = np.repeat(cells, k, axis=1).ravel()
+    cols = np.tile(cells, (1, k)).ravel()
+    keep = rows != cols
+    graph = sp.csr_matrix((np.ones(keep.sum()), (rows[keep], cols[keep])),
+                          shape=(n_nodes, n_nodes))
+    graph.sum_duplicates()
+    graph.sort_indices()
+    return graph.indptr.astype(np.int64), graph.indices.astype(np.int64)
+
+
+def corner_nodes(mesh: FuelMesh) -> set[int]:
+    """Nodes where two boundary tags meet, or where a tag's facet path starts, ends or
+    branches; the hole-edge tip of a slit is a corner (it bounds both baffle faces)."""
+    tags_of: dict[int, set[int]] = {}
+    degree: dict[tuple[int, int], int] = {}
+    for (a, b), tag in zip(mesh.facets, mesh.facet_tags):
+        for node in (int(a), int(b)):
+            tags_of.setdefault(node, set()).add(int(tag))
+            degree[node, int(tag)] = degree.get((node, int(tag)), 0) + 1
+    corners = {n for n, tags in tags_of.items() if len(tags) > 1}
+    corners |= {n for (n, _), deg in degree.items() if deg != 2}
+    return corners
+
+
+def boundary_chains(mesh: FuelMesh, name: str, corners: set[int]) -> list[np.ndarray]:
+    """Ordered node sequences of boundary `name`, split at corners (each chain starts and ends
+    at a corner). Facets are oriented with the fuel on the left, so they chain head to tail."""
+    following = {int(a): int(b) for a, b in mesh.facets_of(name)}
+    chains = []
+    for start in sorted(n for n in following if n in corners):
+        chain = [start]
+        while True:
+            chain.append(following[chain[-1]])
+            if chain[-1] in corners or chain[-1] not in following:
+                break
+        chains.append(np.array(chain, dtype=np.int64))
+    covered = sum(len(c) - 1 for c in chains)
+    if covered != len(following):
+        raise RuntimeError(f"boundary '{name}' is not a set of open paths between corners")
+    return chains
+
+
+def duplicated_nodes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs of nodes with identical initial co-ordinates (the slit copies of decision D4):
+    (representative = lower id, twin = higher id)."""
+    _, first, inverse, counts = np.unique(points, axis=0, return_index=True,
+                                          return_inverse=True, return_counts=True)
+    if counts.max(initial=1) > 2:
+        raise RuntimeError("more than two fuel nodes share a position (mesh construction bug)")
+    twins = np.flatnonzero(counts[inverse.ravel()] == 2)
+    twins = twins[twins != first[inverse.ravel()[twins]]]
+    return first[inverse.ravel()[twins]].astype(np.int64), twins.astype(np.int64)
