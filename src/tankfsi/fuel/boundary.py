@@ -1,0 +1,242 @@
+"""Boundary conditions of the fuel, Eqs. (8), (26), (28), and the boundary integrals Theta and
+Gamma of Eqs. (A6), (A9).
+
+Each boundary tag of the mesh gets a `BoundaryCondition`: a velocity kind and a pressure kind.
+
+velocity kinds
+- ``no_slip``: v = wall velocity (Eqs. (8a), (26a));
+- ``slip``: v . n = wall velocity . n, tangential velocity free (inviscid checks; the axis r = 0
+  is a fixed slip line, v_r = 0);
+- ``normal_flow``: tangential velocity = wall's, normal velocity free (inflow/outflow sections);
+- ``free``: no constraint, traction prescribed (Eqs. (8b), (26b)).
+
+pressure kinds
+- ``neumann``: grad p . n from the wall acceleration, Eq. (28b) -> Theta of Eq. (A9);
+- ``dirichlet``: p prescribed (0 on the free surface, Eq. (28a)); the traction on a ``free`` or
+  ``normal_flow`` boundary is then t = -p n -> Gamma of Eq. (A6).
+
+Node rules (decision D24): no-slip wins over slip, slip over normal flow; a node with two
+non-parallel slip normals (a corner) is fully constrained; a no-slip node on a ``free`` boundary
+(the contact line of the free surface at a wall) becomes a slip node, so the surface can slide
+along the wall instead of being pinned.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Literal
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..mesh.core import FuelMesh
+from .elements import TWO_PI, gauss_legendre_2
+
+VelocityKind = Literal["no_slip", "slip", "normal_flow", "free"]
+PressureKind = Literal["neumann", "dirichlet"]
+PressureValue = Callable[[float, np.ndarray], np.ndarray]  # (t, points (k, dim)) -> p (k,)
+
+
+@dataclass(frozen=True)
+class BoundaryCondition:
+    velocity: VelocityKind
+    pressure: PressureKind = "neumann"
+    pressure_value: PressureValue | None = None  # Dirichlet value, Pa; None = 0
+
+
+def tank_conditions(mesh: FuelMesh, wall_slip: bool = False) -> dict[str, BoundaryCondition]:
+    """The tank: wetted walls (bottom, wall, baffle faces) no-slip (or slip), the axis a slip
+    line, the free surface traction-free with p = 0."""
+    wall = BoundaryCondition("slip" if wall_slip else "no_slip")
+    conditions = {name: wall for name in mesh.tags}
+    conditions["axis"] = BoundaryCondition("slip")
+    conditions["free_surface"] = BoundaryCondition("free", "dirichlet")
+    return conditions
+
+
+# ----------------------------------------------------------------------------------------------
+# Facet geometry (2D line facets in the meridian plane)
+
+
+@dataclass
+class FacetQuadrature:
+    """Gauss points on boundary facets: weight of dS (x 2 pi r), outward normal, shape values."""
+
+    weight: np.ndarray  # (n_facets, n_quad)
+    normal: np.ndarray  # (n_facets, dim), outward from the fuel
+    phi: np.ndarray  # (n_quad, 2)
+    points: np.ndarray  # (n_facets, n_quad, dim)
+
+    def subset(self, ids: np.ndarray) -> "FacetQuadrature":
+        return FacetQuadrature(self.weight[ids], self.normal[ids], self.phi, self.points[ids])
+
+
+def facet_quadrature(points: np.ndarray, facets: np.ndarray, axisymmetric: bool
+                     ) -> FacetQuadrature:
+    """Facets are oriented with the fuel on their left: outward normal (t_z, -t_r) / |t|."""
+    xi, w = gauss_legendre_2()
+    phi = np.column_stack([0.5 * (1 - xi), 0.5 * (1 + xi)])
+    a, b = points[facets[:, 0]], points[facets[:, 1]]
+    t = b - a
+    length = np.linalg.norm(t, axis=1)
+    normal = np.column_stack([t[:, 1], -t[:, 0]]) / length[:, None]
+    xq = phi[None, :, 0, None] * a[:, None, :] + phi[None, :, 1, None] * b[:, None, :]
+    weight = 0.5 * length[:, None] * w[None, :]
+    if axisymmetric:
+        weight = weight * TWO_PI * xq[..., 0]
+    return FacetQuadrature(weight, normal, phi, xq)
+
+
+# ----------------------------------------------------------------------------------------------
+# Node sets and velocity constraints
+
+
+@dataclass
+class VelocityConstraints:
+    """Nodal constraints of the explicit (lumped-mass) velocity update; each is a projection."""
+
+    full: np.ndarray  # nodes with v = v_wall
+    slip: np.ndarray  # nodes with v . n = v_wall . n
+    slip_facets: tuple[np.ndarray, np.ndarray]  # (row in `slip`, facet id) pairs for normals
+    tangential: np.ndarray  # nodes with (I - n n) v = (I - n n) v_wall
+    tangential_facets: tuple[np.ndarray, np.ndarray]
+
+    def apply(self, v: np.ndarray, v_wall: np.ndarray, facet_normals: np.ndarray) -> None:
+        v[self.full] = v_wall[self.full]
+        n = _node_normals(self.slip, self.slip_facets, facet_normals)
+        dv = np.einsum("ki,ki->k", v_wall[self.slip] - v[self.slip], n)
+        v[self.slip] += dv[:, None] * n
+        n = _node_normals(self.tangential, self.tangential_facets, facet_normals)
+        d = v_wall[self.tangential] - v[self.tangential]
+        v[self.tangential] += d - np.einsum("ki,ki->k", d, n)[:, None] * n
+
+
+def _node_normals(nodes, pairs, facet_normals):
+    rows, facets = pairs
+    n = np.zeros((len(nodes), facet_normals.shape[1]))
+    np.add.at(n, rows, facet_normals[facets])
+    return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
+def velocity_constraints(mesh: FuelMesh, conditions: dict[str, BoundaryCondition]
+                         ) -> VelocityConstraints:
+    records = {kind: _node_facet_pairs(mesh, conditions, kind)
+               for kind in ("no_slip", "slip", "normal_flow", "free")}
+    no_slip, free = (np.unique(records[k][0]) for k in ("no_slip", "free"))
+    contact = np.intersect1d(no_slip, free)  # contact line: slip along the wall (D24)
+    slip_nodes = np.concatenate([records["slip"][0], records["no_slip"][0]])
+    slip_facets = np.concatenate([records["slip"][1], records["no_slip"][1]])
+    keep = np.isin(records["no_slip"][0], contact)
+    keep = np.concatenate([np.ones(len(records["slip"][0]), bool), keep])
+    slip_nodes, slip_facets = slip_nodes[keep], slip_facets[keep]
+    normals = facet_quadrature(mesh.points, mesh.facets, mesh.axisymmetric).normal
+    corners = _corner_nodes(slip_nodes, slip_facets, normals)
+    full = np.union1d(np.setdiff1d(no_slip, contact), corners)
+    slip = np.setdiff1d(np.unique(slip_nodes), full)
+    tangential = np.setdiff1d(np.unique(records["normal_flow"][0]), np.union1d(full, slip))
+    return VelocityConstraints(full, slip, _pairs_for(slip, slip_nodes, slip_facets),
+                               tangential, _pairs_for(tangential, *records["normal_flow"]))
+
+
+def _node_facet_pairs(mesh, conditions, kind):
+    ids = np.flatnonzero(np.isin(mesh.facet_tags, [mesh.tags[name] for name, bc in
+                                                   conditions.items() if bc.velocity == kind]))
+    nodes = mesh.facets[ids].ravel()
+    return nodes, np.repeat(ids, mesh.facets.shape[1])
+
+
+def _corner_nodes(nodes, facets, normals, tolerance=0.1):
+    """Nodes whose slip facets have non-parallel normals (|n1 x n2| > tolerance)."""
+    corners = []
+    for node in np.unique(nodes):
+        n = normals[facets[nodes == node]]
+        cross = np.abs(n[:, None, 0] * n[None, :, 1] - n[:, None, 1] * n[None, :, 0])
+        if cross.max() > tolerance:
+            corners.append(node)
+    return np.array(corners, dtype=int)
+
+
+def _pairs_for(selected, nodes, facets):
+    number = np.full(max(nodes.max(initial=0), selected.max(initial=0)) + 1, -1)
+    number[selected] = np.arange(len(selected))
+    inside = np.isin(nodes, selected)
+    return number[nodes[inside]], facets[inside]
+
+
+# ----------------------------------------------------------------------------------------------
+# Pressure boundaries: Dirichlet nodes, Theta (A9), Gamma (A6)
+
+
+@dataclass
+class PressureBoundary:
+    """Pressure nodes on Dirichlet boundaries and the facets of the Neumann (wall) boundaries."""
+
+    dirichlet: np.ndarray  # node ids
+    values: list[tuple[np.ndarray, PressureValue]]  # (node ids, value function) per tag
+    neumann_facets: np.ndarray  # facet ids of walls: Theta from the wall acceleration
+    traction_facets: list[tuple[np.ndarray, PressureValue]] = field(default_factory=list)
+
+    def dirichlet_values(self, t: float, points: np.ndarray) -> np.ndarray:
+        """Full-length vector, zero off the Dirichlet nodes."""
+        p = np.zeros(len(points))
+        for nodes, value in self.values:
+            p[nodes] = value(t, points[nodes])
+        return p
+
+
+def pressure_boundary(mesh: FuelMesh, conditions: dict[str, BoundaryCondition]
+                      ) -> PressureBoundary:
+    dirichlet, values, neumann, traction = [], [], [], []
+    for name, bc in conditions.items():
+        ids = np.flatnonzero(mesh.facet_tags == mesh.tags[name])
+        if bc.pressure == "neumann":
+            neumann.append(ids)
+            continue
+        nodes = np.unique(mesh.facets[ids])
+        dirichlet.append(nodes)
+        if bc.pressure_value is not None:
+            values.append((nodes, bc.pressure_value))
+            if bc.velocity in ("free", "normal_flow"):
+                traction.append((ids, bc.pressure_value))
+    return PressureBoundary(np.unique(np.concatenate(dirichlet or [np.zeros(0, int)])), values,
+                            np.concatenate(neumann or [np.zeros(0, int)]), traction)
+
+
+def theta(mesh_facets: np.ndarray, fq: FacetQuadrature, wall_acceleration: np.ndarray,
+          n_nodes: int) -> np.ndarray:
+    """Theta = int_{dOmega_I} Psi^T gamma / rho_F dS (A9) with gamma from Eq. (28b):
+    gamma / rho_F = -a_wall . n, a_wall = (v_wall^{n+1} - v_wall^n) / dt. `fq` holds the
+    quadrature of `mesh_facets` (the Neumann facets)."""
+    a_q = np.einsum("qk,fkd->fqd", fq.phi, wall_acceleration[mesh_facets])
+    flux = -np.einsum("fqd,fd->fq", a_q, fq.normal) * fq.weight
+    out = np.zeros(n_nodes)
+    np.add.at(out, mesh_facets, flux @ fq.phi)
+    return out
+
+
+def wall_normal_matrix(mesh_facets: np.ndarray, fq: FacetQuadrature, n_nodes: int
+                       ) -> sp.csr_matrix:
+    """B with B[b, a dim + i] = int Psi_b Phi_a n_i dS over the Neumann facets, so that
+    Theta = -B a_wall.ravel() (A9) and the pressure load on the wall nodes is B^T p."""
+    dim = fq.normal.shape[1]
+    local = np.einsum("fq,qb,qa->fba", fq.weight, fq.phi, fq.phi)  # (f, 2, 2)
+    values = local[..., None] * fq.normal[:, None, None, :]  # (f, b, a, i)
+    rows = np.broadcast_to(mesh_facets[:, :, None, None], values.shape)
+    cols = mesh_facets[:, None, :, None] * dim + np.arange(dim)[None, None, None, :]
+    cols = np.broadcast_to(cols, values.shape)
+    return sp.csr_matrix((values.ravel(), (rows.ravel(), cols.ravel())),
+                         shape=(n_nodes, n_nodes * dim))
+
+
+def gamma(mesh: FuelMesh, points: np.ndarray, boundary: PressureBoundary, t: float
+          ) -> np.ndarray:
+    """Gamma = int Phi^T t_hat dS (A6) with t_hat = -p n on prescribed-pressure sections
+    (zero on the traction-free free surface, Eq. (8b))."""
+    out = np.zeros_like(points)
+    for ids, value in boundary.traction_facets:
+        facets = mesh.facets[ids]
+        fq = facet_quadrature(points, facets, mesh.axisymmetric)
+        p_q = value(t, fq.points.reshape(-1, points.shape[1])).reshape(fq.weight.shape)
+        load = -(p_q * fq.weight)[..., None] * fq.normal[:, None, :]  # (f, q, dim)
+        np.add.at(out, facets, np.einsum("qa,fqd->fad", fq.phi, load))
+    return out

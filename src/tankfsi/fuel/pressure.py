@@ -1,0 +1,110 @@
+"""Pressure equation (30) / (A10): H p^{n+1/2} = -(1/dt) G^T v^n - E v^{n+1/2} + Theta + b_P,
+with p = 0 (or a prescribed value) on Dirichlet boundaries, Eq. (28a).
+
+H is assembled into its fixed CSR pattern each step (it changes with the mesh). The Dirichlet
+rows and columns are removed by a gather into a reduced pattern. Solver (decision D25): a sparse
+LU factorization of the reduced H is kept while the mesh changes little and used as the
+preconditioner of conjugate gradients on the current H (warm-started from the last pressure);
+it is refactored when H has drifted by more than `refactor_drift` (max-norm, relative) or CG
+needed more than `max_cg_iterations`. On a fixed mesh this is one exact direct solve per step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numba import njit
+
+from .operators import PressureTerms
+from .sparsity import NodalPattern, add_element_matrices
+
+
+def pressure_rhs(terms: PressureTerms, theta: np.ndarray, dt: float) -> np.ndarray:
+    """Right-hand side of Eq. (A10) (before the Dirichlet rows are removed)."""
+    return -terms.GT_v / dt - terms.E_v + theta + terms.b_P
+
+
+@dataclass
+class SolveInfo:
+    iterations: int  # CG iterations (0: direct solve with a fresh factorization)
+    refactored: bool
+    residual: float  # relative residual of the reduced system
+
+
+class PressureSolver:
+    def __init__(self, pattern: NodalPattern, dirichlet: np.ndarray, tolerance: float = 1e-11,
+                 refactor_drift: float = 0.02, max_cg_iterations: int = 8):
+        self.pattern = pattern
+        self.free = np.setdiff1d(np.arange(pattern.n), dirichlet)
+        self.reduced = pattern.restricted(self.free)
+        self.data = np.zeros(len(pattern.indices))
+        self._A = self.reduced.matrix(self.data)  # values refreshed in place each solve
+        self.tolerance, self.refactor_drift = tolerance, refactor_drift
+        self.max_cg_iterations = max_cg_iterations
+        self._lu = None
+        self._lu_data = None
+        self._stale = True
+
+    def assemble(self, H_elements: np.ndarray) -> None:
+        add_element_matrices(self.data, self.pattern.scatter, H_elements)
+
+    @property
+    def H(self) -> sp.csr_matrix:
+        """The full Poisson matrix of Eq. (A9) (all nodes, no boundary conditions)."""
+        return self.pattern.matrix(self.data)
+
+    def solve(self, rhs: np.ndarray, p_dirichlet: np.ndarray, p_guess: np.ndarray
+              ) -> tuple[np.ndarray, SolveInfo]:
+        """p with p = p_dirichlet on the Dirichlet nodes and H p = rhs on the others."""
+        b = rhs - self.H @ p_dirichlet if np.any(p_dirichlet) else rhs
+        b = b[self.free]
+        A = self._A
+        A.data[:] = self.data[self.reduced.gather]
+        drift = np.inf if self._stale else _relative_drift(A.data, self._lu_data)
+        refactor = drift > self.refactor_drift
+        if refactor:
+            self._factorize(A)
+        if drift == 0.0 or refactor:  # the factorization is of this very matrix
+            x, iterations = self._lu.solve(b), 0
+        else:
+            x, iterations = self._pcg(A, b, p_guess[self.free])
+            self._stale = iterations > self.max_cg_iterations
+        p = p_dirichlet.copy()
+        p[self.free] = x
+        res = np.linalg.norm(A @ x - b) / max(np.linalg.norm(b), 1e-300)
+        return p, SolveInfo(iterations, refactor, float(res))
+
+    def _factorize(self, A: sp.csr_matrix) -> None:
+        self._lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A")
+        self._lu_data = A.data.copy()
+        self._stale = False
+
+    def _pcg(self, A, b, x):
+        """Conjugate gradients preconditioned with the kept factorization."""
+        r = b - A @ x
+        b_norm = max(np.linalg.norm(b), 1e-300)
+        z = self._lu.solve(r)
+        d, rz = z.copy(), r @ z
+        for k in range(1, 200):
+            if np.linalg.norm(r) <= self.tolerance * b_norm:
+                return x, k - 1
+            Ad = A @ d
+            alpha = rz / (d @ Ad)
+            x, r = x + alpha * d, r - alpha * Ad
+            z = self._lu.solve(r)
+            rz, rz_old = r @ z, rz
+            d = z + (rz / rz_old) * d
+        raise RuntimeError("pressure CG did not converge in 200 iterations")
+
+
+@njit(cache=True)
+def _relative_drift(data, reference):
+    """max |data - reference| / max |reference|."""
+    d = scale = 0.0
+    for k in range(data.size):
+        d = max(d, abs(data[k] - reference[k]))
+        scale = max(scale, abs(reference[k]))
+    return d / scale

@@ -1,0 +1,185 @@
+"""One time step of the fuel by the paper's C-fractional method (Section 3.1, Figure 3):
+
+1. v* = v^{n+1/2} = (3 v^n - v^{n-1}) / 2                                   Eq. (23b)
+2. mesh motion: x^{n+1} and v_hat^n (ALE remeshing, Section 3.2); s = v* - v_hat^n  Eq. (13)
+3. operators on the new mesh x^{n+1}: cell geometry, F (lumped), H, and the pressure terms
+4. pressure: H p^{n+1/2} = -(1/dt) G^T v^n - E v^{n+1/2} + Theta^{n+1/2} + b_P   Eq. (30)
+5. velocity: F (v^{n+1} - v^n) / dt = -A v^n + G p - L v^{n+1/2}
+             - (dt/2) (Q v^{n+1/2} + R p - S) + Gamma + b_V                  Eq. (31)
+   then the nodal wall constraints with v_wall^{n+1} (Eq. (26a)).
+
+The steps are separate methods so that the coupling can solve step 4 together with the
+structure: `predict` (1-3), `pressure_rhs` / `solve_pressure` (4) with a given wall
+acceleration, `correct` (5).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Protocol
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..case import Fuel
+from ..mesh.core import FuelMesh
+from .boundary import (BoundaryCondition, FacetQuadrature, facet_quadrature, gamma, pressure_boundary, theta,
+                       velocity_constraints, wall_normal_matrix)
+from .elements import CellGeometry, cell_geometry, quad4
+from .operators import (F_lumped, H_element_matrices, PressureTerms, momentum_terms,
+                        pressure_terms)
+from .pressure import PressureSolver, SolveInfo, pressure_rhs
+from .sparsity import NodalPattern
+from .wall_motion import WallMotion, wall_acceleration
+
+BodyForce = Callable[[float, np.ndarray], np.ndarray]  # (t, x_q (nc, nq, dim)) -> g (nc, nq, dim)
+
+
+class MeshMotion(Protocol):
+    """`tankfsi.ale.ALEMotion` or `StaticMesh`: x^{n+1} and v_hat^n from x^n and v*."""
+
+    def step(self, points: np.ndarray, v_star: np.ndarray, dt: float): ...
+
+
+@dataclass
+class MeshUpdate:
+    points: np.ndarray
+    mesh_velocity: np.ndarray
+    smoothed: bool = False
+    iterations: int = 0
+    volume_correction: float = 0.0
+    min_scaled_jacobian: float = float("nan")
+
+
+class StaticMesh:
+    """Eulerian description: the mesh does not move (v_hat = 0)."""
+
+    def step(self, points, v_star, dt) -> MeshUpdate:
+        return MeshUpdate(points, np.zeros_like(points))
+
+
+def uniform_body_force(g: Callable[[float], np.ndarray]) -> BodyForce:
+    """Body force constant in space, e.g. `lambda t: load.body_force(case.load, t)`."""
+    cache: dict = {}
+
+    def at(t, x_q):
+        value = np.asarray(g(t), dtype=float)
+        key = (x_q.shape, value.tobytes())
+        if key not in cache:
+            cache.clear()
+            cache[key] = np.ascontiguousarray(np.broadcast_to(value, x_q.shape))
+        return cache[key]
+    return at
+
+
+@dataclass
+class FuelState:
+    t: float
+    points: np.ndarray  # x^n
+    v: np.ndarray  # v^n
+    v_prev: np.ndarray  # v^{n-1}
+    p: np.ndarray  # p^{n-1/2}, Pa
+
+
+@dataclass
+class Prediction:
+    """Everything of a step before the pressure solve (steps 1-3)."""
+
+    t: float
+    dt: float
+    v_star: np.ndarray
+    s: np.ndarray
+    mesh: MeshUpdate
+    geom: CellGeometry
+    F: np.ndarray
+    g_q: np.ndarray
+    terms: PressureTerms
+    p_dirichlet: np.ndarray
+    facets: FacetQuadrature  # all boundary facets of the new mesh
+
+
+@dataclass
+class StepReport:
+    t: float
+    dt: float
+    pressure: SolveInfo
+    mesh: MeshUpdate
+    min_det: float
+    volume: float
+
+
+class FuelSolver:
+    def __init__(self, mesh: FuelMesh, fuel: Fuel, conditions: dict[str, BoundaryCondition],
+                 wall: WallMotion, body_force: BodyForce, motion: MeshMotion | None = None,
+                 points: np.ndarray | None = None):
+        self.mesh, self.fuel, self.wall, self.body_force = mesh, fuel, wall, body_force
+        self.motion = motion if motion is not None else StaticMesh()
+        self.nu = fuel.viscosity / fuel.density
+        self.ref = quad4()
+        self.constraints = velocity_constraints(mesh, conditions)
+        self.pboundary = pressure_boundary(mesh, conditions)
+        self.neumann = mesh.facets[self.pboundary.neumann_facets]
+        self.pressure_solver = PressureSolver(NodalPattern.of_cells(mesh.cells, len(mesh.points)),
+                                              self.pboundary.dirichlet)
+        x0 = mesh.points if points is None else points
+        zero = np.zeros_like(x0)
+        self.state = FuelState(0.0, x0.copy(), zero.copy(), zero.copy(), np.zeros(len(x0)))
+
+    # -- steps 1-3 ------------------------------------------------------------------------
+    def predict(self, dt: float) -> Prediction:
+        st = self.state
+        v_star = 1.5 * st.v - 0.5 * st.v_prev  # Eq. (23b)
+        move = self.motion.step(st.points, v_star, dt)
+        s = v_star - move.mesh_velocity  # Eq. (13)
+        geom = cell_geometry(move.points, self.mesh.cells, self.ref, self.mesh.axisymmetric)
+        g_q = self.body_force(st.t + 0.5 * dt, geom.points)
+        self.pressure_solver.assemble(H_element_matrices(geom, self.fuel.density))
+        terms = pressure_terms(self.mesh.cells, geom, st.v, v_star, s, g_q)
+        p_d = self.pboundary.dirichlet_values(st.t + 0.5 * dt, move.points)
+        F = F_lumped(self.mesh.cells, geom, len(move.points))
+        fq = facet_quadrature(move.points, self.mesh.facets, self.mesh.axisymmetric)
+        return Prediction(st.t, dt, v_star, s, move, geom, F, g_q, terms, p_d, fq)
+
+    # -- step 4 ---------------------------------------------------------------------------
+    def theta(self, pred: Prediction, a_wall: np.ndarray) -> np.ndarray:
+        """Theta of Eq. (A9) on the new mesh for a wall acceleration (n_nodes, dim)."""
+        fq = pred.facets.subset(self.pboundary.neumann_facets)
+        return theta(self.neumann, fq, a_wall, len(pred.mesh.points))
+
+    def wall_normal_matrix(self, pred: Prediction) -> sp.csr_matrix:
+        """B with Theta = -B a_wall.ravel(); B^T p is the pressure load on the wall nodes."""
+        fq = pred.facets.subset(self.pboundary.neumann_facets)
+        return wall_normal_matrix(self.neumann, fq, len(pred.mesh.points))
+
+    def pressure_rhs(self, pred: Prediction, a_wall: np.ndarray) -> np.ndarray:
+        return pressure_rhs(pred.terms, self.theta(pred, a_wall), pred.dt)
+
+    def solve_pressure(self, pred: Prediction, a_wall: np.ndarray
+                       ) -> tuple[np.ndarray, SolveInfo]:
+        return self.pressure_solver.solve(self.pressure_rhs(pred, a_wall), pred.p_dirichlet,
+                                          self.state.p)
+
+    # -- step 5 ---------------------------------------------------------------------------
+    def velocity_update(self, pred: Prediction, p: np.ndarray) -> np.ndarray:
+        """v^{n+1} from Eq. (31) with lumped F, before the wall constraints."""
+        st, dt = self.state, pred.dt
+        m = momentum_terms(self.mesh.cells, pred.geom, st.v, pred.v_star, pred.s, p, pred.g_q,
+                           self.nu, self.fuel.density)
+        Gamma = gamma(self.mesh, pred.mesh.points, self.pboundary, st.t + 0.5 * dt)
+        force = (-m.A_v + m.G_p - m.L_v - 0.5 * dt * (m.Q_v + m.R_p - m.S)
+                 + Gamma / self.fuel.density + m.b_V)
+        return st.v + dt * force / pred.F[:, None]
+
+    def correct(self, pred: Prediction, p: np.ndarray) -> np.ndarray:
+        v_new = self.velocity_update(pred, p)
+        self.constraints.apply(v_new, self.wall.velocity(pred.t + pred.dt), pred.facets.normal)
+        st = self.state
+        self.state = FuelState(pred.t + pred.dt, pred.mesh.points, v_new, st.v, p)
+        return v_new
+
+    def step(self, dt: float) -> StepReport:
+        pred = self.predict(dt)
+        p, info = self.solve_pressure(pred, wall_acceleration(self.wall, pred.t, dt))
+        self.correct(pred, p)
+        return StepReport(self.state.t, dt, info, pred.mesh, pred.geom.min_det,
+                          float(pred.geom.weight.sum()))

@@ -1,0 +1,73 @@
+"""Time-step rules, registered by name (`numerics.time_step`): 'paper', 'adaptive', 'fixed'.
+
+- paper: Eq. (37), dt = h / (c + u), c = sqrt(kappa / rho_F) the sound speed, u the preset peak
+  flow velocity `numerics.peak_flow_velocity`, h the smallest distance between adjacent nodes.
+- adaptive: the stability limits of the explicit velocity update times `courant_safety`
+  (decision D26): convection h / |v - v_hat|, viscosity h^2 / (2 dim nu), and the explicit
+  free-surface gravity wave, whose fastest resolved mode (k = pi / h) has omega^2 = |g| pi / h,
+  so dt <= 1 / omega = sqrt(h / (pi |g|)).
+- fixed: `numerics.dt`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..case import Fuel, Numerics
+
+TIME_STEP_RULES: dict[str, Callable[["TimeStepContext"], float]] = {}
+
+
+def rule(name: str):
+    def register(f):
+        TIME_STEP_RULES[name] = f
+        return f
+    return register
+
+
+@dataclass(frozen=True)
+class TimeStepContext:
+    h_min: float  # smallest distance between adjacent nodes, m
+    max_speed: float  # max |v - v_hat| over the nodes, m/s
+    body_force: float  # |g|, m/s^2
+    dim: int
+    fuel: Fuel
+    numerics: Numerics
+
+
+def min_edge_length(points: np.ndarray, cells: np.ndarray) -> float:
+    """h of Eq. (37): shortest cell edge."""
+    e = points[np.roll(cells, -1, axis=1)] - points[cells]
+    return float(np.sqrt((e * e).sum(axis=-1)).min())
+
+
+def time_step(ctx: TimeStepContext) -> float:
+    return TIME_STEP_RULES[ctx.numerics.time_step](ctx)
+
+
+@rule("paper")
+def paper_time_step(ctx: TimeStepContext) -> float:
+    c = math.sqrt(ctx.fuel.bulk_modulus / ctx.fuel.density)
+    return ctx.h_min / (c + ctx.numerics.peak_flow_velocity)  # Eq. (37)
+
+
+@rule("adaptive")
+def adaptive_time_step(ctx: TimeStepContext) -> float:
+    h, nu = ctx.h_min, ctx.fuel.viscosity / ctx.fuel.density
+    limits = [h * h / (2 * ctx.dim * nu)]
+    if ctx.max_speed > 0:
+        limits.append(h / ctx.max_speed)
+    if ctx.body_force > 0:
+        limits.append(math.sqrt(h / (math.pi * ctx.body_force)))
+    return ctx.numerics.courant_safety * min(limits)
+
+
+@rule("fixed")
+def fixed_time_step(ctx: TimeStepContext) -> float:
+    if ctx.numerics.dt is None:
+        raise ValueError("numerics.time_step = 'fixed' needs numerics.dt")
+    return ctx.numerics.dt
