@@ -1,0 +1,155 @@
+"""`tankfsi static` and `tankfsi modes`: structure-only analyses of the tank shell.
+
+static: nonlinear (or linear) static response to the hydrostatic fuel pressure of the
+accelerating frame, p = rho_F a (H_F - z), on the bottom, the wall up to H_F and both faces of
+every baffle, plus self-weight; load stepping. modes --dry: natural frequencies of the empty
+structure about the undeformed and about the statically loaded state.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from ..case import Case, resolved_toml
+from ..mesh import tank_meshes
+from ..shells import (ConvergenceError, ShellError, natural_modes, shell_stresses,
+                      solve_static)
+from ..shells.build import case_structure, full_body_force, hydrostatic_load, newton_options
+from .common import (EXIT_DIVERGED, EXIT_UNAVAILABLE, CaseArg, OutputOpt, OverwriteOpt,
+                     QuietOpt, SetOpt, fail, open_folder, out, read_case)
+
+IncrementsOpt = Annotated[int, typer.Option(min=1, help="load increments (load stepping)")]
+
+
+def static(case_file: CaseArg, output: OutputOpt, set_: SetOpt = None,
+           overwrite: OverwriteOpt = False, quiet: QuietOpt = False,
+           increments: IncrementsOpt = 10) -> None:
+    """Static shell response to the hydrostatic fuel pressure of the boost (+ self-weight)."""
+    case = read_case(case_file, set_)
+    folder = open_folder(output, overwrite)
+    folder.write_text("case.resolved.toml", resolved_toml(case))
+    start = time.perf_counter()
+    with _shell_errors():
+        fuel, mesh = tank_meshes(case)
+        structure = case_structure(case, mesh)
+        load = hydrostatic_load(case, structure, fuel)
+        result = solve_static(structure, load, increments, newton_options(case))
+        stresses = shell_stresses(structure, result.u)
+    summary = _static_summary(case, structure, result, stresses)
+    summary["wall_time_s"] = time.perf_counter() - start
+    folder.write_text("static.json", json.dumps(summary, indent=2))
+    folder.log(f"static: {case.numerics.structure_model}, centre deflection "
+               f"{summary['bottom_centre_deflection_m']:.6g} m")
+    if not quiet:
+        _print_static(summary, folder.file("static.json"))
+
+
+def modes(case_file: CaseArg, output: OutputOpt,
+          dry: Annotated[bool, typer.Option("--dry", help="modes of the empty structure")] = False,
+          count: Annotated[int, typer.Option(min=1, help="number of modes")] = 6,
+          set_: SetOpt = None, overwrite: OverwriteOpt = False, quiet: QuietOpt = False,
+          increments: IncrementsOpt = 10) -> None:
+    """Natural frequencies of the shell about the undeformed and the statically loaded state."""
+    if not dry:
+        fail("only dry modes are available in this version; pass --dry", EXIT_UNAVAILABLE)
+    case = read_case(case_file, set_)
+    folder = open_folder(output, overwrite)
+    folder.write_text("case.resolved.toml", resolved_toml(case))
+    start = time.perf_counter()
+    with _shell_errors():
+        fuel, mesh = tank_meshes(case)
+        structure = case_structure(case, mesh)
+        undeformed = natural_modes(structure, count)
+        load = hydrostatic_load(case, structure, fuel)
+        static_state = solve_static(structure, load, increments, newton_options(case))
+        loaded = natural_modes(structure, count, static_state.u, load)
+    summary = {
+        "model": case.numerics.structure_model,
+        "undeformed_frequencies_hz": undeformed.frequencies.tolist(),
+        "loaded_frequencies_hz": loaded.frequencies.tolist(),
+        "analytic_clamped_plate_f1_hz": _clamped_plate_frequency(case, case.tank.bottom_thickness),
+        "wall_time_s": time.perf_counter() - start,
+    }
+    folder.write_text("modes.json", json.dumps(summary, indent=2))
+    folder.log(f"modes --dry: {summary['undeformed_frequencies_hz'][:3]} Hz (undeformed)")
+    if not quiet:
+        out.print(f"dry modes ({summary['model']} shell), Hz")
+        out.print("  undeformed:      " + ", ".join(f"{f:.2f}" for f in undeformed.frequencies))
+        out.print("  statically loaded: " + ", ".join(f"{f:.2f}" for f in loaded.frequencies))
+        out.print(f"  analytic clamped bottom plate f1 = 10.2158/(2 pi a^2) sqrt(D/(rho t)) = "
+                  f"{summary['analytic_clamped_plate_f1_hz']:.2f} Hz")
+        out.print(f"-> {folder.file('modes.json')}")
+
+
+class _shell_errors:
+    """Turn shell errors into clean CLI errors (no traceback)."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, err, tb):
+        if isinstance(err, ConvergenceError):
+            fail(f"no convergence: {err}", EXIT_DIVERGED)
+        if isinstance(err, ShellError):
+            fail(str(err))
+        return False
+
+
+def _plate_rigidity(case: Case, t: float) -> float:
+    m = case.structure
+    return m.youngs_modulus * t**3 / (12 * (1 - m.poisson_ratio**2))
+
+
+def _clamped_plate_frequency(case: Case, t: float) -> float:
+    a = 0.5 * case.tank.diameter
+    return 10.2158 / (2 * math.pi * a**2) * math.sqrt(_plate_rigidity(case, t)
+                                                       / (case.structure.density * t))
+
+
+def _static_summary(case, structure, result, stresses) -> dict:
+    mesh = structure.mesh
+    a, t = 0.5 * case.tank.diameter, case.tank.bottom_thickness
+    g_z = float(full_body_force(case)[1])
+    q = case.fuel.density * (-g_z) * case.fuel.fill_height + case.structure.density * t * (-g_z)
+    D = _plate_rigidity(case, t)
+    centre = int(mesh.supports["axis"][0])
+    bottom = mesh.part_elements("bottom")
+    surface = {k: float(v[bottom].max()) for k, v in stresses.element_nodal_von_mises.items()}
+    return {
+        "model": case.numerics.structure_model,
+        "n_elements": int(len(mesh.elements)), "n_equations": structure.dofs.n_equations,
+        "bottom_pressure_pa": case.fuel.density * (-g_z) * case.fuel.fill_height,
+        "bottom_centre_deflection_m": float(result.u[3 * centre + 1]),
+        "linear_analytic_centre_deflection_m": -q * a**4 / (64 * D),
+        "bottom_max_von_mises_pa": surface,
+        "linear_analytic_edge_surface_stress_pa": 3 * q * a**2 / (4 * t**2),
+        "linear_analytic_centre_surface_stress_pa": 3 * (1 + case.structure.poisson_ratio)
+        * q * a**2 / (8 * t**2),
+        "max_von_mises_pa": {k: float(v.max()) for k, v in stresses.nodal_von_mises.items()},
+        "parts_max_displacement_m": {
+            name: float(np.hypot(result.u[3 * mesh.part_nodes(name)],
+                                 result.u[3 * mesh.part_nodes(name) + 1]).max())
+            for name in mesh.parts if len(mesh.part_elements(name))},
+        "load_factors": result.load_factors, "newton_iterations": result.iterations,
+    }
+
+
+def _print_static(s: dict, path) -> None:
+    out.print(f"static ({s['model']} shell, {s['n_elements']} elements, {s['n_equations']} "
+              f"equations), bottom pressure {s['bottom_pressure_pa'] / 1e3:.2f} kPa")
+    out.print(f"  bottom centre deflection   {s['bottom_centre_deflection_m'] * 1e3:9.3f} mm   "
+              f"(linear analytic q a^4/(64 D): {s['linear_analytic_centre_deflection_m'] * 1e3:.3f}"
+              " mm)")
+    vm = s["bottom_max_von_mises_pa"]
+    out.print(f"  bottom max von Mises       inner {vm['inner'] / 1e6:.1f} MPa, outer "
+              f"{vm['outer'] / 1e6:.1f} MPa, mid {vm['mid'] / 1e6:.1f} MPa   (linear analytic "
+              f"edge 3qa^2/(4t^2): {s['linear_analytic_edge_surface_stress_pa'] / 1e6:.1f} MPa)")
+    for name, d in s["parts_max_displacement_m"].items():
+        out.print(f"  {name:10s} max |u| {d * 1e3:9.4f} mm")
+    out.print(f"  Newton iterations per increment: {s['newton_iterations']} -> {path}")
