@@ -3,7 +3,9 @@
 - paper: Eq. (37), dt = h / (c + u), c = sqrt(kappa / rho_F) the sound speed, u the preset peak
   flow velocity `numerics.peak_flow_velocity`, h the smallest distance between adjacent nodes.
 - adaptive: the stability limits of the explicit velocity update times `courant_safety`
-  (decision D26): convection h / |v - v_hat|, viscosity h^2 / (2 dim nu), and the explicit
+  (decision D26): convection h / |v - v_hat|, viscosity h^2 / (12 dim nu) (the lumped viscous
+  operator has lambda_max = 24 nu / h^2 on 2D quads, measured, and the Adams-Bashforth v* of
+  Eq. (23b) is stable for lambda dt <= 1), and the explicit
   free-surface gravity wave, whose fastest resolved mode (k = pi / h) has omega^2 = |g| pi / h,
   so dt <= 1 / omega = sqrt(h / (pi |g|)).
 - fixed: `numerics.dt`.
@@ -58,7 +60,7 @@ def paper_time_step(ctx: TimeStepContext) -> float:
 @rule("adaptive")
 def adaptive_time_step(ctx: TimeStepContext) -> float:
     h, nu = ctx.h_min, ctx.fuel.viscosity / ctx.fuel.density
-    limits = [h * h / (2 * ctx.dim * nu)]
+    limits = [h * h / (12 * ctx.dim * nu)]
     if ctx.max_speed > 0:
         limits.append(h / ctx.max_speed)
     if ctx.body_force > 0:
