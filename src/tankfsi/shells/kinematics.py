@@ -13,9 +13,14 @@ the deformed tangent per unit reference length and phi = a0 + theta:
     kappa_theta = (sin phi - sin a0) / r0    hoop bending
 
 A fibre at distance zeta along the director strains by eps - zeta kappa (meridional and hoop).
-All five are evaluated at the element midpoint only (one-point, reduced integration): this
-removes shear and membrane locking; the element strain map then has rank 5 of 6 DOFs, its only
-zero-energy mode being the rigid axial translation (no spurious mode; tests check it).
+Selective reduced integration (decision D11): eps_s, gamma, kappa_s and kappa_theta are
+evaluated at the element midpoint only (one point: no shear or membrane locking), eps_theta at
+the two Gauss points. With eps_theta at the midpoint too, a zigzag u_r (alternating from node to
+node) of a cylinder would be resisted by bending alone: a spurious low-frequency mode below the
+ring frequency (found by the ring-breathing test). The hoop strain u_r/r does not lock (it is
+exact for a uniform expansion and does not couple to the transverse deflection of a plate), so
+it is fully integrated. The element then has a single zero-energy mode, the rigid axial
+translation (tests check it).
 The `linear` model (the paper's Eq. (16)) uses the strains linearised about u = 0.
 Integrals run over the full circumference: reference area element dA0 = 2 pi r0 ds0.
 """
@@ -28,6 +33,7 @@ import numpy as np
 from numba import njit
 
 TWO_PI = 2.0 * math.pi
+GAUSS_POINTS = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))  # on [0, 1]
 
 
 @njit(cache=True)
@@ -91,23 +97,32 @@ def strains_and_derivatives(xe, ue, linear, e, B, H):
 
 @njit(cache=True)
 def element_force_tangent(xe, ue, Ce, linear, fe, Ke):
-    """Internal force f = A0 B^T S and consistent tangent K = A0 (B^T C B + sum_i S_i H_i)
-    (one-point rule, A0 = 2 pi r0 L0). Returns the strain energy A0 e.S/2."""
+    """Internal force f = sum_g A_g B_g^T S_g and consistent tangent
+    K = sum_g A_g (B_g^T C B_g + sum_i S_g,i H_i), 2-point Gauss, A_g = pi r_g L0, with the
+    selective rule of the module docstring: eps_theta at the Gauss points, the other strains at
+    the midpoint. Returns the strain energy sum_g A_g e_g . S_g / 2."""
     e, B, H = np.zeros(5), np.zeros((5, 6)), np.zeros((5, 6, 6))
     L0, r0 = strains_and_derivatives(xe, ue, linear, e, B, H)
-    area = TWO_PI * r0 * L0
-    S = Ce @ e
-    CB = Ce @ B
-    for i in range(6):
-        fe[i] = 0.0
-        for k in range(5):
-            fe[i] += area * B[k, i] * S[k]
-        for j in range(6):
-            acc = 0.0
+    fe[:] = 0.0
+    Ke[:, :] = 0.0
+    energy = 0.0
+    for xi in GAUSS_POINTS:
+        r = (1.0 - xi) * xe[0, 0] + xi * xe[1, 0]
+        e[3] = ((1.0 - xi) * ue[0] + xi * ue[3]) / r  # hoop stretch at the Gauss point
+        B[3, 0], B[3, 3] = (1.0 - xi) / r, xi / r
+        area = math.pi * r * L0
+        S = Ce @ e
+        CB = Ce @ B
+        for i in range(6):
             for k in range(5):
-                acc += B[k, i] * CB[k, j] + S[k] * H[k, i, j]
-            Ke[i, j] = area * acc
-    return 0.5 * area * (e @ S)
+                fe[i] += area * B[k, i] * S[k]
+            for j in range(6):
+                acc = 0.0
+                for k in range(5):
+                    acc += B[k, i] * CB[k, j] + S[k] * H[k, i, j]
+                Ke[i, j] += area * acc
+        energy += 0.5 * area * (e @ S)
+    return energy
 
 
 @njit(cache=True)
@@ -116,8 +131,7 @@ def element_mass(xe, rho, t, Me):
     rho t^3/12, both times 2 pi r ds."""
     L0, c0, s0, r0 = reference_frame(xe[0, 0], xe[0, 1], xe[1, 0], xe[1, 1])
     Me[:, :] = 0.0
-    g = 0.5 / math.sqrt(3.0)
-    for xi in (0.5 - g, 0.5 + g):
+    for xi in GAUSS_POINTS:
         N = (1.0 - xi, xi)
         r = N[0] * xe[0, 0] + N[1] * xe[1, 0]
         w = 0.5 * TWO_PI * r * L0
