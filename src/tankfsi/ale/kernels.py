@@ -95,21 +95,23 @@ def axisymmetric_volume_dz(points, cells, nodes):
 
 
 @njit(cache=True)
-def interior_sweep(x, ref, nodes, indptr, indices, d):
-    """Eq. (35) for the interior nodes: each moves to the average of the other nodes of the
-    cells supporting it (CSR lists). Writes the move |x^l - x^(l-1)| of each node into d."""
+def interior_sweep(x, ref, nodes, indptr, indices, weights, d):
+    """Eq. (35) for the interior nodes: each moves to the (weighted) average of the other nodes
+    of the cells supporting it (CSR lists; all weights 1 is the paper's simple averaging).
+    Writes the move |x^l - x^(l-1)| of each node into d."""
     dim = x.shape[1]
     shift = np.empty(dim)
     for a in nodes:
-        m = indptr[a + 1] - indptr[a]
         shift[:] = 0.0
+        total = 0.0
         for q in range(indptr[a], indptr[a + 1]):
-            b = indices[q]
+            b, w = indices[q], weights[q]
+            total += w
             for k in range(dim):
-                shift[k] += x[b, k] - ref[b, k]
+                shift[k] += w * (x[b, k] - ref[b, k])
         move2 = 0.0
         for k in range(dim):
-            new = ref[a, k] + shift[k] / m
+            new = ref[a, k] + shift[k] / total
             move2 += (new - x[a, k]) ** 2
             x[a, k] = new
         d[a] = math.sqrt(move2)
@@ -134,6 +136,21 @@ def chain_sweep(x, curve, curve_s, chain_ptr, chain_nodes, sigma, t, d):
             r, z = point_on_curve(curve, curve_s, lo, hi, t[q] * length)
             d[a] = math.hypot(r - x[a, 0], z - x[a, 1])
             x[a, 0], x[a, 1] = r, z
+
+
+@njit(cache=True)
+def chain_solve(x, curve, curve_s, chain_ptr, chain_nodes, sigma, t):
+    """The converged limit of `chain_sweep`: the offsets t - sigma are linear in the node index
+    between the two corners (t = sigma when sigma is the initial parametrisation)."""
+    for ch in range(chain_ptr.shape[0] - 1):
+        lo, hi = chain_ptr[ch], chain_ptr[ch + 1]
+        length = curve_s[hi - 1]
+        first, last = t[lo] - sigma[lo], t[hi - 1] - sigma[hi - 1]
+        for q in range(lo + 1, hi - 1):
+            w = (q - lo) / (hi - 1 - lo)
+            t[q] = sigma[q] + (1.0 - w) * first + w * last
+            a = chain_nodes[q]
+            x[a, 0], x[a, 1] = point_on_curve(curve, curve_s, lo, hi, t[q] * length)
 
 
 @njit(cache=True)

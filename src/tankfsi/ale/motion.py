@@ -22,6 +22,7 @@ import numpy as np
 from ..case import Fuel
 from ..mesh.core import FuelMesh
 from . import kernels as k
+from .smoothing import make_smoother
 from .topology import node_roles
 
 log = logging.getLogger("tankfsi.ale")
@@ -62,46 +63,36 @@ class ALEMotion:
     numerics: the case's `numerics` section (eps_T, eps_S, smoothing, peak_flow_velocity).
     wall_slip: wetted walls slide (inviscid checks) instead of staying attached (D30).
     sound_speed: c of Eq. (37), m/s (default sqrt(kappa/rho_F) of Table I).
+    smoother: 'direct' (converged limit, default) or 'gauss-seidel' (the paper's iteration to
+        Eq. (39), at most max_iterations sweeps), decision D34.
     smoothing_form: 'displacement' averages node displacements from the initial mesh (D31,
         keeps the designed grading); 'position' averages positions literally.
+    weighting: 'inverse_distance' (1/|X_A - X_M|^2, D31) or 'simple' (the paper's).
     quality_trigger: also smooth when the min scaled Jacobian falls below it (D33; 0 = off).
     inversion_limit: refuse a mesh whose min scaled Jacobian is at or below it (D35).
-    max_iterations: cap of the smoothing iterations (D34).
+    max_iterations: cap of the Gauss-Seidel iterations (D34).
     """
 
     def __init__(self, mesh: FuelMesh, numerics, wall_slip: bool = False,
-                 sound_speed: float = DEFAULT_SOUND_SPEED, *,
-                 smoothing_form: str = "displacement", quality_trigger: float = 0.6,
-                 inversion_limit: float = 0.05, max_iterations: int = 50):
+                 sound_speed: float = DEFAULT_SOUND_SPEED, *, smoother: str = "direct",
+                 smoothing_form: str = "displacement", weighting: str = "inverse_distance",
+                 quality_trigger: float = 0.6, inversion_limit: float = 0.05,
+                 max_iterations: int = 50):
         if not mesh.axisymmetric:
             raise NotImplementedError("the ALE volume correction is axisymmetric (2 pi r dA)")
-        if smoothing_form not in ("displacement", "position"):
-            raise ValueError(f"smoothing_form must be 'displacement' or 'position', "
-                             f"got {smoothing_form!r}")
         self.cells = np.ascontiguousarray(mesh.cells, dtype=np.int64)
         self.roles = node_roles(mesh, wall_slip)
         self.mode = numerics.smoothing
-        self.eps_S = numerics.eps_S
         self.signal_speed = sound_speed + numerics.peak_flow_velocity  # c + u of Eq. (37)
         self.quality_trigger = quality_trigger
         self.inversion_limit = inversion_limit
-        self.max_iterations = max_iterations
         initial = np.ascontiguousarray(mesh.points, dtype=float)
         self.initial_volume = k.axisymmetric_volume(initial, self.cells)
         self.initial_time_step = self.critical_time_step(initial)  # (dt)_ini
         self.preset_time_step = numerics.eps_T * self.initial_time_step  # Eq. (38)
-        self._prepare_smoothing(initial, smoothing_form == "displacement")
+        self.smoother = make_smoother(smoother, self.roles, initial, smoothing_form, weighting,
+                                      numerics.eps_S, max_iterations)
         self.smoothing_events = 0
-
-    def _prepare_smoothing(self, initial, average_displacements):
-        n_chain = len(self.roles.chain_nodes)
-        self.reference = initial.copy() if average_displacements else np.zeros_like(initial)
-        self.sigma = np.zeros(n_chain)
-        if average_displacements:
-            k.chain_curves(initial, self.roles.chain_ptr, self.roles.chain_nodes,
-                           np.empty((n_chain, 2)), np.empty(n_chain), self.sigma)
-        self._curve, self._curve_s = np.empty((n_chain, 2)), np.empty(n_chain)
-        self._t, self._d = np.empty(n_chain), np.zeros(len(initial))
 
     # ------------------------------------------------------------------------------------------
 
@@ -156,25 +147,10 @@ class ALEMotion:
         return ""
 
     def smooth(self, x) -> tuple[int, float]:
-        """(S2): iterate (S2-1) boundary and (S2-2) interior averaging until Eq. (39), read as
-        max_A d_A^(l) <= eps_S max_A d_A^(1) (D34). Works in place; returns (iterations,
-        largest total shift)."""
-        r = self.roles
+        """(S2) in place; returns (iterations, largest node shift |x^F - x^0|, m)."""
         x0 = x.copy()
-        k.chain_curves(x, r.chain_ptr, r.chain_nodes, self._curve, self._curve_s, self._t)
-        first = 0.0
-        for iteration in range(1, self.max_iterations + 1):
-            self._d[:] = 0.0
-            k.chain_sweep(x, self._curve, self._curve_s, r.chain_ptr, r.chain_nodes, self.sigma,
-                          self._t, self._d)  # (S2-1), Eq. (34)
-            k.copy_ties(x, r.tie_from, r.tie_to)
-            k.interior_sweep(x, self.reference, r.interior, r.indptr, r.indices, self._d)  # Eq. (35)
-            largest = self._d.max()
-            if iteration == 1:
-                first = largest
-            if largest <= self.eps_S * first:  # Eq. (39)
-                break
-        return iteration, float(np.sqrt(((x - x0) ** 2).sum(axis=1)).max())
+        iterations = self.smoother.smooth(x)
+        return iterations, float(np.sqrt(((x - x0) ** 2).sum(axis=1)).max())
 
     def correct_volume(self, x) -> float:
         """Eq. (36): shift the free surface vertically by -Delta V / Area so that the fuel keeps

@@ -1,0 +1,115 @@
+"""(S2-1) boundary rules (decisions D30, D32) and the mesh velocity, on the paper's meshes.
+
+Reference: the exact constraints themselves (r = 0 on the axis, wetted nodes at x^c + v* dt
+under no-slip, slit copies coincident, free surface on the polyline through its (S1) positions,
+slip walls on their straight lines). Tolerance: 1e-12 m (round-off of metre-sized co-ordinates).
+"""
+
+import numpy as np
+import pytest
+from ale_fields import numerics, paper_mesh, sloshing_velocity
+
+from tankfsi.ale import ALEMotion
+
+R, H_F, G = 0.2, 0.9, 10 * 9.80665
+TOL = 1e-12
+
+
+def wetted_nodes(mesh):
+    return np.concatenate([mesh.boundary_nodes(n) for n in mesh.tags
+                           if n not in ("free_surface", "axis")])
+
+
+def disturbed_velocity(mesh, x, seed=0):
+    """Sloshing flow plus a random jitter of 0.2 m/s: every node moves, the mesh distorts."""
+    v = sloshing_velocity(x, 0.01, (0.02, 0.01), R, H_F, G)
+    return v + 0.2 * np.random.default_rng(seed).normal(size=x.shape)
+
+
+def distance_to_polyline(points, polyline):
+    a, b = polyline[:-1], polyline[1:]
+    ab = b - a
+    w = np.clip(((points[:, None] - a) * ab).sum(-1) / (ab**2).sum(-1), 0, 1)
+    gap = points[:, None] - (a + w[..., None] * ab)
+    return np.sqrt((gap**2).sum(-1)).min(axis=1)
+
+
+@pytest.mark.parametrize("name", ["one_baffle", "two_baffles"])
+def test_no_slip_boundaries_after_smoothing(name):
+    mesh = paper_mesh(name)
+    ale = ALEMotion(mesh, numerics(name, smoothing="every_step"))
+    x, dt = mesh.points.copy(), 2e-3
+    v = disturbed_velocity(mesh, x)
+    wet = wetted_nodes(mesh)
+    v[wet] = [0.0, 0.01]  # the tank rises rigidly at 1 cm/s, no-slip: the fuel follows it
+    update = ale.step(x, v, dt)
+    xf = update.points
+    assert update.smoothed and update.max_smoothing_shift > 1e-4
+    assert np.all(xf[mesh.boundary_nodes("axis"), 0] == 0.0)
+    assert np.abs(xf[wet] - (x[wet] + dt * v[wet])).max() < TOL  # attached to the shell nodes
+    assert np.abs(xf[ale.roles.tie_from] - xf[ale.roles.tie_to]).max() == 0.0
+    assert len(ale.roles.tie_from) == 20 * len([t for t in mesh.tags if t.endswith("_upper")])
+
+
+@pytest.mark.parametrize("name", ["no_baffle", "two_baffles"])
+def test_free_surface_stays_on_its_moved_curve(name):
+    """After smoothing and the vertical shift delta of Eq. (36), x^F - (0, delta) lies on the
+    polyline through the (S1) surface positions; the surface nodes did slide along it."""
+    mesh = paper_mesh(name)
+    ale = ALEMotion(mesh, numerics(name, smoothing="every_step"), wall_slip=True)
+    x, dt = mesh.points.copy(), 2e-3
+    v = disturbed_velocity(mesh, x, seed=1)
+    chain = ale.roles.chain_nodes[ale.roles.chain_ptr[0]:ale.roles.chain_ptr[1]]
+    assert set(chain) == set(mesh.boundary_nodes("free_surface"))
+    s1 = ale.lagrangian_move(x, v, dt)[chain]
+    xf = ale.step(x, v, dt).points[chain]
+    delta = xf[0, 1] - s1[0, 1]  # the corner at one end moves only by the shift
+    assert abs(delta) > 0
+    on_curve = distance_to_polyline(xf - [0.0, delta], s1)
+    assert on_curve.max() < TOL
+    assert np.abs(xf - s1)[1:-1, 0].max() > 1e-5  # they slid
+
+
+def test_slip_walls_and_baffles_stay_on_their_lines():
+    """wall_slip: wall nodes keep r = R, baffle nodes z = H_B (straight, rigid), and the two slit
+    copies coincide although v* differs above and below the baffle."""
+    name = "one_baffle"
+    mesh = paper_mesh(name)
+    ale = ALEMotion(mesh, numerics(name, smoothing="every_step"), wall_slip=True)
+    x, dt = mesh.points.copy(), 2e-3
+    v = disturbed_velocity(mesh, x, seed=2)
+    wall = mesh.boundary_nodes("wall")
+    baffle = np.union1d(mesh.boundary_nodes("baffle1_upper"), mesh.boundary_nodes("baffle1_lower"))
+    bottom = mesh.boundary_nodes("bottom")
+    v[baffle, 1] = 0.0  # impermeable rigid walls, tangential slip of opposite sign above/below
+    v[mesh.boundary_nodes("baffle1_upper"), 0] = 0.3
+    v[mesh.boundary_nodes("baffle1_lower"), 0] = -0.1
+    v[wall, 0] = 0.0
+    v[bottom, 1] = 0.0
+    xf = ale.step(x, v, dt).points
+    surface_wall = np.intersect1d(wall, mesh.boundary_nodes("free_surface"))
+    assert np.abs(xf[wall, 0] - R).max() < TOL
+    assert np.abs(xf[baffle, 1] - 0.45).max() < TOL
+    assert np.abs(xf[bottom, 1]).max() < TOL
+    assert np.abs(xf[ale.roles.tie_from] - xf[ale.roles.tie_to]).max() == 0.0
+    slid = np.setdiff1d(wall, surface_wall)
+    assert np.abs(xf[slid] - x[slid]).max() > 1e-5
+
+
+@pytest.mark.parametrize("smoothing", ["never", "every_step"])
+def test_mesh_velocity_consistent_with_positions(smoothing):
+    """v_hat = (x^F - x^c)/dt (to round-off, 1e-12 m/s); without smoothing v_hat = v* except
+    the vertical volume-correction shift of the free surface."""
+    mesh = paper_mesh("one_baffle")
+    ale = ALEMotion(mesh, numerics("one_baffle", smoothing=smoothing), wall_slip=True)
+    x, dt = mesh.points.copy(), 1e-3
+    v = disturbed_velocity(mesh, x, seed=3)
+    v[mesh.boundary_nodes("axis"), 0] = 0.0
+    v[ale.roles.tie_to] = v[ale.roles.tie_from]
+    update = ale.step(x, v, dt)
+    assert np.abs(x + dt * update.mesh_velocity - update.points).max() < 1e-15
+    if smoothing == "never":
+        others = np.setdiff1d(np.arange(len(x)), ale.roles.surface_shifted)
+        assert np.abs(update.mesh_velocity[others] - v[others]).max() < 1e-12
+        shift = update.mesh_velocity[ale.roles.surface_shifted] - v[ale.roles.surface_shifted]
+        assert np.abs(shift[:, 0]).max() < 1e-12 and np.ptp(shift[:, 1]) < 1e-9
