@@ -6,6 +6,7 @@ import typer
 
 from . import mesh as _mesh
 from . import run as _run
+from . import structure as _structure
 from . import sweep as _sweep
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
@@ -14,6 +15,8 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 app.command()(_mesh.check)
 app.command()(_mesh.mesh)
 app.command()(_run.run)
+app.command()(_structure.static)
+app.command()(_structure.modes)
 app.command()(_sweep.sweep)
 
 

@@ -79,12 +79,16 @@ def modes(case_file: CaseArg, output: OutputOpt,
     folder.write_text("modes.json", json.dumps(summary, indent=2))
     folder.log(f"modes --dry: {summary['undeformed_frequencies_hz'][:3]} Hz (undeformed)")
     if not quiet:
-        out.print(f"dry modes ({summary['model']} shell), Hz")
-        out.print("  undeformed:      " + ", ".join(f"{f:.2f}" for f in undeformed.frequencies))
-        out.print("  statically loaded: " + ", ".join(f"{f:.2f}" for f in loaded.frequencies))
-        out.print(f"  analytic clamped bottom plate f1 = 10.2158/(2 pi a^2) sqrt(D/(rho t)) = "
+        _say(f"dry modes ({summary['model']} shell), Hz")
+        _say("  undeformed:      " + ", ".join(f"{f:.2f}" for f in undeformed.frequencies))
+        _say("  statically loaded: " + ", ".join(f"{f:.2f}" for f in loaded.frequencies))
+        _say(f"  analytic clamped bottom plate f1 = 10.2158/(2 pi a^2) sqrt(D/(rho t)) = "
                   f"{summary['analytic_clamped_plate_f1_hz']:.2f} Hz")
-        out.print(f"-> {folder.file('modes.json')}")
+        _say(f"-> {folder.file('modes.json')}")
+
+
+def _say(text: str) -> None:
+    out.print(text, highlight=False, soft_wrap=True)
 
 
 class _shell_errors:
@@ -132,6 +136,8 @@ def _static_summary(case, structure, result, stresses) -> dict:
         "linear_analytic_centre_surface_stress_pa": 3 * (1 + case.structure.poisson_ratio)
         * q * a**2 / (8 * t**2),
         "max_von_mises_pa": {k: float(v.max()) for k, v in stresses.nodal_von_mises.items()},
+        "max_von_mises_integration_points_pa": {k: float(v.max())
+                                                for k, v in stresses.von_mises.items()},
         "parts_max_displacement_m": {
             name: float(np.hypot(result.u[3 * mesh.part_nodes(name)],
                                  result.u[3 * mesh.part_nodes(name) + 1]).max())
@@ -141,15 +147,15 @@ def _static_summary(case, structure, result, stresses) -> dict:
 
 
 def _print_static(s: dict, path) -> None:
-    out.print(f"static ({s['model']} shell, {s['n_elements']} elements, {s['n_equations']} "
+    _say(f"static ({s['model']} shell, {s['n_elements']} elements, {s['n_equations']} "
               f"equations), bottom pressure {s['bottom_pressure_pa'] / 1e3:.2f} kPa")
-    out.print(f"  bottom centre deflection   {s['bottom_centre_deflection_m'] * 1e3:9.3f} mm   "
+    _say(f"  bottom centre deflection   {s['bottom_centre_deflection_m'] * 1e3:9.3f} mm   "
               f"(linear analytic q a^4/(64 D): {s['linear_analytic_centre_deflection_m'] * 1e3:.3f}"
               " mm)")
     vm = s["bottom_max_von_mises_pa"]
-    out.print(f"  bottom max von Mises       inner {vm['inner'] / 1e6:.1f} MPa, outer "
+    _say(f"  bottom max von Mises       inner {vm['inner'] / 1e6:.1f} MPa, outer "
               f"{vm['outer'] / 1e6:.1f} MPa, mid {vm['mid'] / 1e6:.1f} MPa   (linear analytic "
               f"edge 3qa^2/(4t^2): {s['linear_analytic_edge_surface_stress_pa'] / 1e6:.1f} MPa)")
     for name, d in s["parts_max_displacement_m"].items():
-        out.print(f"  {name:10s} max |u| {d * 1e3:9.4f} mm")
-    out.print(f"  Newton iterations per increment: {s['newton_iterations']} -> {path}")
+        _say(f"  {name:10s} max |u| {d * 1e3:9.4f} mm")
+    _say(f"  Newton iterations per increment: {s['newton_iterations']} -> {path}")
