@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from shell_problems import clamped_plate, cylinder, uniform_pressure
-from tankfsi.shells import PressureLoad, ShellSection, ShellStructure, Supports
+from tankfsi.shells import ShellSection, ShellStructure, Supports
 from tankfsi.shells.kinematics import element_force_tangent
 from tankfsi.shells.meridian import meridian_mesh
 from tankfsi.shells.structure import U_Z

@@ -3,8 +3,6 @@ Rayleigh damping, and energy conservation of a nonlinear dynamic step load on a 
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 

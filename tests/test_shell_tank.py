@@ -12,7 +12,7 @@ from tankfsi.case import load_case
 from tankfsi.mesh import tank_meshes
 from tankfsi.shells import (Newmark, PressureLoad, ShellError, ShellLoad, ShellSection,
                             ShellState, ShellStructure, Supports, solve_static)
-from tankfsi.shells.build import case_structure, hydrostatic_load
+from tankfsi.shells.build import case_newmark, case_structure, hydrostatic_load
 from tankfsi.mesh.core import ShellMesh
 from tankfsi.shells.meridian import plate_mesh
 from tankfsi.shells.structure import THETA, U_R, U_Z
@@ -135,3 +135,14 @@ def test_unsupported_part_is_a_singular_matrix():
                        Supports.of({3: (U_R, U_Z, THETA)}))
     with pytest.raises(ShellError, match="singular"):
         solve_static(s, ShellLoad(body_force=(0.0, -9.8)), 1)
+
+
+def test_case_newmark_uses_rayleigh_damping(two_baffles):
+    """C = a M + b K_0 from structure.rayleigh_mass / rayleigh_stiffness (exact, 1e-12)."""
+    case, fuel, shell, s = two_baffles
+    damped = case.model_copy(update={"structure": case.structure.model_copy(
+        update={"rayleigh_mass": 3.0, "rayleigh_stiffness": 1e-5})})
+    nm = case_newmark(damped, s, 1e-4)
+    expected = 3.0 * s.mass() + 1e-5 * s.linear_stiffness()
+    assert abs(nm.damping - expected).max() <= 1e-12 * abs(expected).max()
+    assert nm.options.tolerance == case.numerics.newton_tolerance

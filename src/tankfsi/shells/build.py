@@ -11,6 +11,7 @@ from ..load import body_force
 from ..mesh.core import FuelMesh, ShellMesh
 from .errors import ShellError
 from .loads import PressureLoad, ShellLoad
+from .newmark import Newmark, Rayleigh
 from .newton import NewtonOptions
 from .section import ShellSection
 from .structure import ShellStructure, tank_supports
@@ -55,3 +56,11 @@ def hydrostatic_load(case: Case, structure: ShellStructure, fuel: FuelMesh) -> S
     g = full_body_force(case)
     pressure = PressureLoad.from_fuel(structure.mesh, fuel, follower=not structure.linear)
     return ShellLoad(pressure, hydrostatic_pressure(case, fuel, g), (float(g[0]), float(g[1])))
+
+
+def case_newmark(case: Case, structure: ShellStructure, dt: float) -> Newmark:
+    """Newmark average acceleration (Eqs. (17)-(19)) with the case's Rayleigh damping and
+    Newton tolerances."""
+    m = case.structure
+    return Newmark(structure, dt, rayleigh=Rayleigh(m.rayleigh_mass, m.rayleigh_stiffness),
+                   options=newton_options(case))

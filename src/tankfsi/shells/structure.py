@@ -33,10 +33,9 @@ class Supports:
 
     @classmethod
     def of(cls, fixed: dict[int, tuple[int, ...]]) -> "Supports":
-        pairs = [(n, c) for n, comps in fixed.items() for c in comps]
-        node, comp = (np.array(v, np.int64) for v in zip(*pairs)) if pairs else (
-            np.zeros(0, np.int64), np.zeros(0, np.int64))
-        return cls(node, comp)
+        pairs = np.array([(n, c) for n, comps in fixed.items() for c in comps],
+                         np.int64).reshape(-1, 2)
+        return cls(pairs[:, 0], pairs[:, 1])
 
     def dofs(self) -> np.ndarray:
         return np.unique(self.node * DOFS_PER_NODE + self.component)
