@@ -113,3 +113,30 @@ def test_mesh_velocity_consistent_with_positions(smoothing):
         assert np.abs(update.mesh_velocity[others] - v[others]).max() < 1e-12
         shift = update.mesh_velocity[ale.roles.surface_shifted] - v[ale.roles.surface_shifted]
         assert np.abs(shift[:, 0]).max() < 1e-12 and np.ptp(shift[:, 1]) < 1e-9
+
+
+@pytest.mark.parametrize("wall_slip", [False, True])
+def test_contact_line(wall_slip):
+    """D32: under no-slip the free-surface node on the wall is pinned to its wall (shell) node,
+    x^F = x^c + v* dt exactly, and the volume correction moves the other surface nodes only;
+    under slip it slides up the wall with v* and takes the vertical shift of Eq. (36)."""
+    mesh = paper_mesh("one_baffle")
+    ale = ALEMotion(mesh, numerics("one_baffle", smoothing="every_step"), wall_slip=wall_slip)
+    contact = np.intersect1d(mesh.boundary_nodes("free_surface"), mesh.boundary_nodes("wall"))
+    assert len(contact) == 1
+    x, dt = mesh.points.copy(), 1e-3
+    v = np.zeros_like(x)
+    v[:, 1] = 0.05 * (x[:, 0] / R) * (x[:, 1] / H_F)  # rises most at the wall: Delta V > 0
+    if not wall_slip:
+        v[wetted_nodes(mesh)] = 0.0
+    update = ale.step(x, v, dt)
+    surface = np.setdiff1d(mesh.boundary_nodes("free_surface"), contact)
+    assert abs(update.volume_correction) > 1e-7
+    s1 = ale.lagrangian_move(x, v, dt)
+    delta = update.points[contact, 1] - s1[contact, 1]
+    if wall_slip:
+        assert delta[0] < -1e-6 and update.points[contact, 0][0] == R
+    else:
+        assert np.abs(update.points[contact] - s1[contact]).max() == 0.0
+    assert (contact[0] in ale.roles.surface_shifted) == wall_slip
+    assert np.all(np.isin(surface, ale.roles.surface_shifted))

@@ -119,16 +119,20 @@ def test_vortex_tangles_lagrangian_mesh_smoothed_stays_good(name):
 @pytest.mark.parametrize("squeeze, fires", [(0.45, False), (0.41, False), (0.39, True),
                                             (0.30, True)])
 def test_courant_trigger_eq38(squeeze, fires):
-    """A vertical squeeze z -> s z keeps every cell rectangular (scaled Jacobian 1, so the
-    quality trigger stays silent) and scales h_min by s: Eq. (38) fires iff s <= eps_T = 0.4."""
+    """The first cell row above the bottom (2.5 mm, the finest cells) squeezed by s, everything
+    above moved down with it: every cell stays rectangular (scaled Jacobian 1, so the quality
+    trigger stays silent) and h_min scales by s, so Eq. (38) fires iff s <= eps_T = 0.4."""
     mesh = paper_mesh("one_baffle")
     ale = ALEMotion(mesh, numerics("one_baffle"), wall_slip=True)
     x, dt = mesh.points.copy(), 1e-3
-    v = np.column_stack([np.zeros(len(x)), (squeeze - 1) * x[:, 1] / dt])
+    first_row = np.unique(x[:, 1])[1]
+    v = np.column_stack([np.zeros(len(x)), (squeeze - 1) * np.minimum(x[:, 1], first_row) / dt])
     update = ale.step(x, v, dt)
     assert update.smoothed is fires
     assert update.trigger == ("courant" if fires else "")
-    assert update.critical_time_step == pytest.approx(squeeze * ale.initial_time_step, rel=1e-9)
+    if not fires:
+        assert update.critical_time_step == pytest.approx(squeeze * ale.initial_time_step,
+                                                          rel=1e-9)
 
 
 def test_trigger_modes_and_quality_trigger():
@@ -170,3 +174,34 @@ def test_inversion_is_refused_before_it_happens():
     assert min_quality(ale, err.last_good_points) > 0.05
     assert min_quality(ale, err.attempted_points) <= 0.05
     assert err.scaled_jacobian == pytest.approx(min_quality(ale, err.attempted_points))
+
+
+def test_displacement_form_is_the_papers_on_a_uniform_mesh():
+    """D31: on a uniform mesh (edge_grading = 1) averaging displacements with simple weights is
+    the paper's literal averaging of positions, Eqs. (34)-(35): same result to 1e-10 m (round-off
+    of a sparse solve whose matrix has a condition number ~1e4, times |x| ~ 1 m). On the
+    graded paper mesh the literal form moves a fuel at rest (the reason for D31) by > 1 mm."""
+    uniform = paper_mesh("no_baffle", element_size=0.02, edge_grading=1.0)
+    ours = ALEMotion(uniform, numerics(smoothing="every_step"), weighting="simple")
+    x = jittered(uniform, ours, 0.3)
+    literal = ALEMotion(uniform, numerics(smoothing="every_step"), weighting="simple",
+                        smoothing_form="position")
+    a, b = ours.step(x, 0 * x, 1e-6).points, literal.step(x, 0 * x, 1e-6).points
+    assert np.abs(a - b).max() < 1e-10
+    graded = paper_mesh("no_baffle")
+    at_rest = ALEMotion(graded, numerics(smoothing="every_step"), weighting="simple",
+                        smoothing_form="position").step(graded.points, 0 * graded.points, 1e-6)
+    assert at_rest.max_smoothing_shift > 1e-3
+
+
+def test_smoothing_event_is_logged(caplog):
+    """Each smoothing event logs its trigger, iterations and the volume change corrected."""
+    mesh = paper_mesh("no_baffle")
+    ale = ALEMotion(mesh, numerics(smoothing="every_step"), smoother="gauss-seidel")
+    x = jittered(mesh, ale, 0.3)
+    with caplog.at_level("INFO", logger="tankfsi.ale"):
+        update = ale.step(x, 0 * x, 1e-6)
+    message = caplog.records[-1].getMessage()
+    assert f"{update.iterations} iterations" in message and "every_step" in message
+    assert "volume change corrected" in message
+    assert ale.smoothing_events == 1

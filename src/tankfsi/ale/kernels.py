@@ -45,6 +45,31 @@ def min_scaled_jacobian(points, cells):
 
 
 @njit(cache=True)
+def quad_mesh_measures(points, cells):
+    """One pass over the quads: (min scaled Jacobian, its cell, h of Eq. (37), axisymmetric
+    volume 2 pi int r dA). Same definitions as the single-purpose kernels of this module."""
+    worst, worst_cell, h2, moment = np.inf, -1, np.inf, 0.0
+    ex, ey, l2 = np.empty(4), np.empty(4), np.empty(4)
+    for c in range(cells.shape[0]):
+        for i in range(4):
+            a, b = cells[c, i], cells[c, (i + 1) % 4]
+            ex[i], ey[i] = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1]
+            l2[i] = ex[i] * ex[i] + ey[i] * ey[i]
+            ra, rb = points[a, 0], points[b, 0]
+            moment += (ra + rb) * (ra * points[b, 1] - rb * points[a, 1])
+        for i in range(4):  # corner i: e_i and -e_(i-1)
+            j = (i + 3) % 4
+            norm = math.sqrt(l2[i] * l2[j])
+            sj = (ey[i] * ex[j] - ex[i] * ey[j]) / norm if norm > 0.0 else -1.0
+            if sj < worst:
+                worst, worst_cell = sj, c
+        d0 = (ex[0] + ex[1]) ** 2 + (ey[0] + ey[1]) ** 2
+        d1 = (ex[1] + ex[2]) ** 2 + (ey[1] + ey[2]) ** 2
+        h2 = min(h2, l2[0], l2[1], l2[2], l2[3], d0, d1)
+    return worst, worst_cell, math.sqrt(h2), TWO_PI * moment / 6.0
+
+
+@njit(cache=True)
 def min_node_distance(points, cells):
     """h of Eq. (37): smallest distance between two nodes of one cell (4 edges, 2 diagonals).
     The diagonals make a cell sheared flat visible even when its edges keep their length."""
@@ -71,12 +96,9 @@ def axisymmetric_volume(points, cells):
 
 
 @njit(cache=True)
-def axisymmetric_volume_dz(points, cells, nodes):
-    """d(volume)/d(z_A) summed over `nodes`: the volume is linear in the z co-ordinates, so a
-    common vertical shift delta of these nodes changes it by exactly delta times this sum."""
-    shifted = np.zeros(points.shape[0], dtype=np.bool_)
-    for a in nodes:
-        shifted[a] = True
+def axisymmetric_volume_dz(points, cells, shifted):
+    """d(volume)/d(z_A) summed over the nodes flagged in `shifted`: the volume is linear in the
+    z co-ordinates, so a common vertical shift delta of them changes it by delta times this."""
     total = 0.0
     for c in range(cells.shape[0]):
         for k in range(4):

@@ -16,6 +16,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -43,6 +44,13 @@ class MeshInversionError(RuntimeError):
         self.scaled_jacobian = scaled_jacobian
 
 
+class MeshMeasures(NamedTuple):
+    min_scaled_jacobian: float
+    worst_cell: int
+    h_min: float  # h of Eq. (37), m
+    volume: float  # axisymmetric, m^3
+
+
 @dataclass
 class ALEUpdate:
     points: np.ndarray  # final node positions x^F, (n, 2)
@@ -54,6 +62,15 @@ class ALEUpdate:
     trigger: str = ""  # why it smoothed: 'courant' (Eq. (38)), 'quality' (D33), 'every_step'
     critical_time_step: float = math.inf  # Eq. (37) of the final mesh, s
     max_smoothing_shift: float = 0.0  # largest |x^F - x^0| of the smoothing, m
+    smoothing_courant: float = 0.0  # largest |x^F - x^0| / (local cell size): the convective
+    #   Courant number that the smoothing adds through v* - v_hat (D36)
+
+
+def nearest_neighbour_distance(points: np.ndarray, roles) -> np.ndarray:
+    """For each node, the distance to the nearest other node of its cells (initial mesh)."""
+    rows = np.repeat(np.arange(len(points)), np.diff(roles.indptr))
+    gap = np.sqrt(((points[roles.indices] - points[rows]) ** 2).sum(axis=1))
+    return np.minimum.reduceat(gap, roles.indptr[:-1])
 
 
 class ALEMotion:
@@ -92,6 +109,9 @@ class ALEMotion:
         self.preset_time_step = numerics.eps_T * self.initial_time_step  # Eq. (38)
         self.smoother = make_smoother(smoother, self.roles, initial, smoothing_form, weighting,
                                       numerics.eps_S, max_iterations)
+        self.node_size = nearest_neighbour_distance(initial, self.roles)
+        self._shifted = np.zeros(len(initial), dtype=np.bool_)
+        self._shifted[self.roles.surface_shifted] = True
         self.smoothing_events = 0
 
     # ------------------------------------------------------------------------------------------
@@ -103,26 +123,33 @@ class ALEMotion:
     def volume(self, points: np.ndarray) -> float:
         return k.axisymmetric_volume(points, self.cells)
 
+    def measure(self, x) -> MeshMeasures:
+        return MeshMeasures(*k.quad_mesh_measures(x, self.cells))
+
     def step(self, points: np.ndarray, v_star: np.ndarray, dt: float) -> ALEUpdate:
-        """One remeshing step from the current positions x^c with the extrapolated v*."""
-        x = self.lagrangian_move(points, v_star, dt)
-        trigger = self.smoothing_trigger(x)
-        iterations, shift = self.smooth(x) if trigger else (0, 0.0)
+        """One remeshing step from the current positions x^c with the extrapolated v*.
+        The free surface is corrected (Eq. (36)) before the smoothing decision too, so that a
+        step without smoothing measures its mesh once."""
+        x = self.lagrangian_move(points, v_star, dt)  # (S1)
+        dv, now = self.correct_volume(x)
+        trigger = self.smoothing_trigger(now)
+        iterations, shift, courant = 0, 0.0, 0.0
         if trigger:
+            iterations, shift, courant = self.smooth(x)  # (S2)
+            dv_smoothing, now = self.correct_volume(x)
+            dv += dv_smoothing
             self.smoothing_events += 1
-        dv = self.correct_volume(x)
-        quality, worst = k.min_scaled_jacobian(x, self.cells)
-        if quality <= self.inversion_limit:
-            raise self._inversion_error(points, x, worst, quality, trigger)
+        if now.min_scaled_jacobian <= self.inversion_limit:
+            raise self._inversion_error(points, x, now, trigger)
         if trigger:
-            log.info("ALE smoothing (%s): %d iterations, largest shift %.3g m, volume change "
-                     "corrected %.3g m^3, min scaled Jacobian %.3f", trigger, iterations, shift,
-                     dv, quality)
+            log.info("ALE smoothing (%s): %d iterations, largest shift %.3g m (%.2f local "
+                     "cells), volume change corrected %.3g m^3, min scaled Jacobian %.3f",
+                     trigger, iterations, shift, courant, dv, now.min_scaled_jacobian)
         return ALEUpdate(points=x, mesh_velocity=(x - points) / dt, smoothed=bool(trigger),
                          iterations=iterations, volume_correction=dv,
-                         min_scaled_jacobian=quality, trigger=trigger,
-                         critical_time_step=self.critical_time_step(x),
-                         max_smoothing_shift=shift)
+                         min_scaled_jacobian=now.min_scaled_jacobian, trigger=trigger,
+                         critical_time_step=now.h_min / self.signal_speed,
+                         max_smoothing_shift=shift, smoothing_courant=courant)
 
     def lagrangian_move(self, points, v_star, dt) -> np.ndarray:
         """(S1), Eq. (33): x^0 = x^c + v* dt, then the exact constraints: r = 0 on the axis and
@@ -134,42 +161,47 @@ class ALEMotion:
         x[self.roles.tie_to] = pair
         return x
 
-    def smoothing_trigger(self, x) -> str:
+    def smoothing_trigger(self, now: MeshMeasures) -> str:
         """'' or the reason to smooth: Eq. (38) (dt)_crit <= eps_T (dt)_ini, or quality (D33)."""
         if self.mode == "never":
             return ""
         if self.mode == "every_step":
             return "every_step"
-        if self.critical_time_step(x) <= self.preset_time_step:
+        if now.h_min / self.signal_speed <= self.preset_time_step:
             return "courant"
-        if self.quality_trigger > 0 and k.min_scaled_jacobian(x, self.cells)[0] < self.quality_trigger:
+        if now.min_scaled_jacobian < self.quality_trigger:
             return "quality"
         return ""
 
-    def smooth(self, x) -> tuple[int, float]:
-        """(S2) in place; returns (iterations, largest node shift |x^F - x^0|, m)."""
+    def smooth(self, x) -> tuple[int, float, float]:
+        """(S2) in place; returns (iterations, largest node shift |x^F - x^0| in m, largest
+        shift in units of the node's smallest initial cell distance)."""
         x0 = x.copy()
         iterations = self.smoother.smooth(x)
-        return iterations, float(np.sqrt(((x - x0) ** 2).sum(axis=1)).max())
+        shift = np.sqrt(((x - x0) ** 2).sum(axis=1))
+        return iterations, float(shift.max()), float((shift / self.node_size).max())
 
-    def correct_volume(self, x) -> float:
+    def correct_volume(self, x) -> tuple[float, MeshMeasures]:
         """Eq. (36): shift the free surface vertically by -Delta V / Area so that the fuel keeps
-        its initial volume. The volume is linear in the z co-ordinates, so Area = dV/d(shift)
-        (= pi R^2 for a whole flat surface) makes one shift exact; a second one removes
-        round-off. Returns the volume change corrected, m^3."""
-        nodes = self.roles.surface_shifted
-        area = k.axisymmetric_volume_dz(x, self.cells, nodes)
+        its initial volume. The volume is linear in the z co-ordinates, so with Area =
+        dV/d(shift) (= pi R^2 for a whole flat surface) one shift is exact up to round-off,
+        which the measures of the corrected mesh verify (a further shift if needed).
+        Returns (volume change corrected in m^3, measures of the corrected mesh)."""
         change = k.axisymmetric_volume(x, self.cells) - self.initial_volume
         corrected = 0.0
         for _ in range(3):
+            if abs(change) > VOLUME_TOLERANCE * self.initial_volume:
+                area = k.axisymmetric_volume_dz(x, self.cells, self._shifted)
+                x[self.roles.surface_shifted, 1] -= change / area
+                corrected += change
+            now = self.measure(x)
+            change = now.volume - self.initial_volume
             if abs(change) <= VOLUME_TOLERANCE * self.initial_volume:
                 break
-            x[nodes, 1] -= change / area
-            corrected += change
-            change = k.axisymmetric_volume(x, self.cells) - self.initial_volume
-        return corrected
+        return corrected, now
 
-    def _inversion_error(self, points, x, cell, quality, trigger) -> MeshInversionError:
+    def _inversion_error(self, points, x, now, trigger) -> MeshInversionError:
+        cell, quality = now.worst_cell, now.min_scaled_jacobian
         centre = x[self.cells[cell]].mean(axis=0)
         how = f"after smoothing ({trigger})" if trigger else f"without smoothing (mode {self.mode})"
         return MeshInversionError(
