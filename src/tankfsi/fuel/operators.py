@@ -90,20 +90,21 @@ def _pressure_kernel(cells, grad, weight, radius, phi, axisym, v_n, v_star, s, g
     for c in range(nc):
         for q in range(nq):
             w = weight[c, q]
-            div = sr = sz = 0.0
+            div = vr = sr = sz = 0.0
             d00 = d01 = d10 = d11 = 0.0  # grad v*: d_ij = d v*_i / d x_j
             for a in range(4):
                 node, N = cells[c, a], phi[q, a]
                 dx, dy = grad[c, q, a, 0], grad[c, q, a, 1]
                 div += v_n[node, 0] * dx + v_n[node, 1] * dy
-                if axisym:
-                    div += N * v_n[node, 0] / radius[c, q]  # hoop term v_r / r
+                vr += N * v_n[node, 0]
                 sr += N * s[node, 0]
                 sz += N * s[node, 1]
                 d00 += v_star[node, 0] * dx
                 d01 += v_star[node, 0] * dy
                 d10 += v_star[node, 1] * dx
                 d11 += v_star[node, 1] * dy
+            if axisym:
+                div += vr / radius[c, q]  # hoop term v_r / r of div v^n
             conv0, conv1 = sr * d00 + sz * d01, sr * d10 + sz * d11  # (s . grad) v*
             g0, g1 = g_q[c, q, 0], g_q[c, q, 1]
             for a in range(4):

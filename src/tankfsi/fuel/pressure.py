@@ -6,7 +6,8 @@ rows and columns are removed by a gather into a reduced pattern. Solver (decisio
 LU factorization of the reduced H is kept while the mesh changes little and used as the
 preconditioner of conjugate gradients on the current H (warm-started from the last pressure);
 it is refactored when H has drifted by more than `refactor_drift` (max-norm, relative) or CG
-needed more than `max_cg_iterations`. On a fixed mesh this is one exact direct solve per step.
+needed more than `max_cg_iterations`. The initial guess is the linear extrapolation of the last
+two pressures. On a fixed mesh this is one exact direct solve per step.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ class SolveInfo:
 
 
 class PressureSolver:
-    def __init__(self, pattern: NodalPattern, dirichlet: np.ndarray, tolerance: float = 1e-11,
+    def __init__(self, pattern: NodalPattern, dirichlet: np.ndarray, tolerance: float = 1e-10,
                  refactor_drift: float = 0.02, max_cg_iterations: int = 8):
         self.pattern = pattern
         self.free = np.setdiff1d(np.arange(pattern.n), dirichlet)
@@ -47,6 +48,7 @@ class PressureSolver:
         self._lu = None
         self._lu_data = None
         self._stale = True
+        self._history: list[np.ndarray] = []  # last two reduced solutions (initial guess)
 
     def assemble(self, H_elements: np.ndarray) -> None:
         add_element_matrices(self.data, self.pattern.scatter, H_elements)
@@ -56,8 +58,7 @@ class PressureSolver:
         """The full Poisson matrix of Eq. (A9) (all nodes, no boundary conditions)."""
         return self.pattern.matrix(self.data)
 
-    def solve(self, rhs: np.ndarray, p_dirichlet: np.ndarray, p_guess: np.ndarray
-              ) -> tuple[np.ndarray, SolveInfo]:
+    def solve(self, rhs: np.ndarray, p_dirichlet: np.ndarray) -> tuple[np.ndarray, SolveInfo]:
         """p with p = p_dirichlet on the Dirichlet nodes and H p = rhs on the others."""
         b = rhs - self.H @ p_dirichlet if np.any(p_dirichlet) else rhs
         b = b[self.free]
@@ -69,13 +70,19 @@ class PressureSolver:
             self._factorize(A)
         if drift == 0.0 or refactor:  # the factorization is of this very matrix
             x, iterations = self._lu.solve(b), 0
+            res = float(np.linalg.norm(A @ x - b) / max(np.linalg.norm(b), 1e-300))
         else:
-            x, iterations = self._pcg(A, b, p_guess[self.free])
+            x, iterations, res = self._pcg(A, b, self._initial_guess())
             self._stale = iterations > self.max_cg_iterations
+        self._history = [x] + self._history[:1]
         p = p_dirichlet.copy()
         p[self.free] = x
-        res = np.linalg.norm(A @ x - b) / max(np.linalg.norm(b), 1e-300)
-        return p, SolveInfo(iterations, refactor, float(res))
+        return p, SolveInfo(iterations, refactor, res)
+
+    def _initial_guess(self) -> np.ndarray:
+        if len(self._history) == 2:
+            return 2.0 * self._history[0] - self._history[1]
+        return self._history[0] if self._history else np.zeros(len(self.free))
 
     def _factorize(self, A: sp.csr_matrix) -> None:
         self._lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A")
@@ -83,17 +90,22 @@ class PressureSolver:
         self._stale = False
 
     def _pcg(self, A, b, x):
-        """Conjugate gradients preconditioned with the kept factorization."""
+        """Conjugate gradients preconditioned with the kept factorization; returns
+        (x, iterations, relative residual)."""
+        tol2 = (self.tolerance * self.tolerance) * max(b @ b, 1e-300)
         r = b - A @ x
-        b_norm = max(np.linalg.norm(b), 1e-300)
+        rr = r @ r
+        if rr <= tol2:
+            return x, 0, float(np.sqrt(rr / max(b @ b, 1e-300)))
         z = self._lu.solve(r)
-        d, rz = z.copy(), r @ z
+        d, rz = z, r @ z
         for k in range(1, 200):
-            if np.linalg.norm(r) <= self.tolerance * b_norm:
-                return x, k - 1
             Ad = A @ d
             alpha = rz / (d @ Ad)
             x, r = x + alpha * d, r - alpha * Ad
+            rr = r @ r
+            if rr <= tol2:
+                return x, k, float(np.sqrt(rr / max(b @ b, 1e-300)))
             z = self._lu.solve(r)
             rz, rz_old = r @ z, rz
             d = z + (rz / rz_old) * d

@@ -15,6 +15,9 @@ acceleration, `correct` (5).
 
 from __future__ import annotations
 
+import time
+from collections import defaultdict
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Callable, Protocol
 
@@ -124,20 +127,29 @@ class FuelSolver:
         x0 = mesh.points if points is None else points
         zero = np.zeros_like(x0)
         self.state = FuelState(0.0, x0.copy(), zero.copy(), zero.copy(), np.zeros(len(x0)))
+        self.timings: dict[str, float] = defaultdict(float)  # seconds per phase, cumulative
+
+    @contextmanager
+    def _phase(self, name: str):
+        start = time.perf_counter()
+        yield
+        self.timings[name] += time.perf_counter() - start
 
     # -- steps 1-3 ------------------------------------------------------------------------
     def predict(self, dt: float) -> Prediction:
         st = self.state
         v_star = 1.5 * st.v - 0.5 * st.v_prev  # Eq. (23b)
-        move = self.motion.step(st.points, v_star, dt)
-        s = v_star - move.mesh_velocity  # Eq. (13)
-        geom = cell_geometry(move.points, self.mesh.cells, self.ref, self.mesh.axisymmetric)
-        g_q = self.body_force(st.t + 0.5 * dt, geom.points)
-        self.pressure_solver.assemble(H_element_matrices(geom, self.fuel.density))
-        terms = pressure_terms(self.mesh.cells, geom, st.v, v_star, s, g_q)
-        p_d = self.pboundary.dirichlet_values(st.t + 0.5 * dt, move.points)
-        F = F_lumped(self.mesh.cells, geom, len(move.points))
-        fq = facet_quadrature(move.points, self.mesh.facets, self.mesh.axisymmetric)
+        with self._phase("mesh motion"):
+            move = self.motion.step(st.points, v_star, dt)
+        with self._phase("assembly"):
+            s = v_star - move.mesh_velocity  # Eq. (13)
+            geom = cell_geometry(move.points, self.mesh.cells, self.ref, self.mesh.axisymmetric)
+            g_q = self.body_force(st.t + 0.5 * dt, geom.points)
+            self.pressure_solver.assemble(H_element_matrices(geom, self.fuel.density))
+            terms = pressure_terms(self.mesh.cells, geom, st.v, v_star, s, g_q)
+            p_d = self.pboundary.dirichlet_values(st.t + 0.5 * dt, move.points)
+            F = F_lumped(self.mesh.cells, geom, len(move.points))
+            fq = facet_quadrature(move.points, self.mesh.facets, self.mesh.axisymmetric)
         return Prediction(st.t, dt, v_star, s, move, geom, F, g_q, terms, p_d, fq)
 
     # -- step 4 ---------------------------------------------------------------------------
@@ -156,8 +168,8 @@ class FuelSolver:
 
     def solve_pressure(self, pred: Prediction, a_wall: np.ndarray
                        ) -> tuple[np.ndarray, SolveInfo]:
-        return self.pressure_solver.solve(self.pressure_rhs(pred, a_wall), pred.p_dirichlet,
-                                          self.state.p)
+        with self._phase("pressure solve"):
+            return self.pressure_solver.solve(self.pressure_rhs(pred, a_wall), pred.p_dirichlet)
 
     # -- step 5 ---------------------------------------------------------------------------
     def velocity_update(self, pred: Prediction, p: np.ndarray) -> np.ndarray:
@@ -171,8 +183,10 @@ class FuelSolver:
         return st.v + dt * force / pred.F[:, None]
 
     def correct(self, pred: Prediction, p: np.ndarray) -> np.ndarray:
-        v_new = self.velocity_update(pred, p)
-        self.constraints.apply(v_new, self.wall.velocity(pred.t + pred.dt), pred.facets.normal)
+        with self._phase("velocity update"):
+            v_new = self.velocity_update(pred, p)
+            self.constraints.apply(v_new, self.wall.velocity(pred.t + pred.dt),
+                                   pred.facets.normal)
         st = self.state
         self.state = FuelState(pred.t + pred.dt, pred.mesh.points, v_new, st.v, p)
         return v_new
