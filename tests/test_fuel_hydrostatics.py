@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from fuel_helpers import LagrangianMotion
+from tankfsi.ale import ALEMotion
 from tankfsi.case import Case
 from tankfsi.fuel import (FuelSolver, RigidTank, min_edge_length, tank_conditions, time_step,
                           TimeStepContext, uniform_body_force)
@@ -19,10 +20,10 @@ from tankfsi.mesh.axisymmetric import fuel_mesh
 G10 = 10 * 9.80665
 
 
-def tank_solver(case, element_size, motion=None):
+def tank_solver(case, element_size, motion_of=lambda mesh: None):
     mesh = fuel_mesh(case.geometry(), element_size, case.numerics.edge_grading)
     solver = FuelSolver(mesh, case.fuel, tank_conditions(mesh), RigidTank(mesh),
-                        uniform_body_force(lambda t: body_force(case.load, t)), motion)
+                        uniform_body_force(lambda t: body_force(case.load, t)), motion_of(mesh))
     return mesh, solver
 
 
@@ -32,10 +33,15 @@ def linear_profile_deviation(solver, case):
     return np.abs(solver.state.p - exact).max() / exact.max()
 
 
+@pytest.mark.parametrize("motion", ["lagrangian", "ale"])
 @pytest.mark.parametrize("baffles", [0, 1])
-def test_hydrostatic_10g_step_1000_paper_steps(baffles):
+def test_hydrostatic_10g_step_1000_paper_steps(baffles, motion):
+    """Mesh motion: (S1) alone (no volume correction: the drift is the solver's own) or the
+    full ALE motion of tankfsi.ale."""
     case = Case.model_validate({"baffles": {"count": baffles}})
-    mesh, solver = tank_solver(case, 0.04, LagrangianMotion())
+    motion_of = ((lambda mesh: ALEMotion(mesh, case.numerics)) if motion == "ale"
+                 else (lambda mesh: LagrangianMotion()))
+    mesh, solver = tank_solver(case, 0.04, motion_of)
     ctx = TimeStepContext(min_edge_length(mesh.points, mesh.cells), 0.0, G10, 2, case.fuel,
                           case.numerics)
     dt = time_step(ctx)  # Eq. (37)
