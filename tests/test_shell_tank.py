@@ -146,3 +146,27 @@ def test_case_newmark_uses_rayleigh_damping(two_baffles):
     expected = 3.0 * s.mass() + 1e-5 * s.linear_stiffness()
     assert abs(nm.damping - expected).max() <= 1e-12 * abs(expected).max()
     assert nm.options.tolerance == case.numerics.newton_tolerance
+
+
+def test_prescribed_pressure_history_quasi_static_limit(two_baffles):
+    """Structure-only dynamic run (nonlinear, follower hydrostatic pressure + self-weight) under
+    a prescribed ramp of duration T_r = 10 T_1 (T_1: first dry period), then held. Reference:
+    the nonlinear static solution; a 1-DOF ramp leaves a residual oscillation of at most
+    1/(pi T_r/T_1) = 3.2% of the static response: tolerance 4% on the bottom centre deflection
+    at the end of the ramp and over the following period."""
+    from tankfsi.shells import natural_modes, run_prescribed
+    case, fuel, shell, s = two_baffles
+    full = hydrostatic_load(case, s, fuel)
+    static = solve_static(s, full, 5).u
+    period = 1.0 / natural_modes(s, 1).frequencies[0]
+    ramp, dt = 10 * period, period / 20
+    nm = case_newmark(case, s, dt)
+    centre = 3 * shell.supports["axis"][0] + U_Z
+    w = []
+    run_prescribed(nm, lambda t: full.scaled(min(t / ramp, 1.0)), int(round(11 * period / dt)),
+                   observe=lambda st: w.append((st.t, st.u[centre])))
+    t, w = np.array(w).T
+    late = t >= ramp - 1e-12
+    deviation = np.abs(w[late] - static[centre]).max() / abs(static[centre])
+    print(f"\nquasi-static ramp: max deviation from the static deflection {deviation:.4f}")
+    assert deviation <= 0.04

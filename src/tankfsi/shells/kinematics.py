@@ -111,8 +111,8 @@ def element_force_tangent(xe, ue, Ce, linear, fe, Ke):
         e[3] = ((1.0 - xi) * ue[0] + xi * ue[3]) / r  # hoop stretch at the Gauss point
         B[3, 0], B[3, 3] = (1.0 - xi) / r, xi / r
         area = math.pi * r * L0
-        S = Ce @ e
-        CB = Ce @ B
+        S = _matmul(Ce, e.reshape(5, 1))[:, 0]
+        CB = _matmul(Ce, B)
         for i in range(6):
             for k in range(5):
                 fe[i] += area * B[k, i] * S[k]
@@ -121,8 +121,20 @@ def element_force_tangent(xe, ue, Ce, linear, fe, Ke):
                 for k in range(5):
                     acc += B[k, i] * CB[k, j] + S[k] * H[k, i, j]
                 Ke[i, j] += area * acc
-        energy += 0.5 * area * (e @ S)
+        for k in range(5):
+            energy += 0.5 * area * e[k] * S[k]
     return energy
+
+
+@njit(cache=True)
+def _matmul(A, B):
+    """A @ B for the small element matrices (plain loops: no BLAS call, fast to compile)."""
+    out = np.zeros((A.shape[0], B.shape[1]))
+    for i in range(A.shape[0]):
+        for j in range(B.shape[1]):
+            for k in range(A.shape[1]):
+                out[i, j] += A[i, k] * B[k, j]
+    return out
 
 
 @njit(cache=True)
