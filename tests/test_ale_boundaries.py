@@ -7,7 +7,8 @@ slip walls on their straight lines). Tolerance: 1e-12 m (round-off of metre-size
 
 import numpy as np
 import pytest
-from ale_fields import numerics, paper_mesh, sloshing_velocity
+from ale_fields import XI, numerics, paper_mesh, sloshing_velocity
+from scipy.special import j0
 
 from tankfsi.ale import ALEMotion
 
@@ -51,23 +52,47 @@ def test_no_slip_boundaries_after_smoothing(name):
     assert len(ale.roles.tie_from) == 20 * len([t for t in mesh.tags if t.endswith("_upper")])
 
 
-@pytest.mark.parametrize("name", ["no_baffle", "two_baffles"])
-def test_free_surface_stays_on_its_moved_curve(name):
-    """After smoothing and the vertical shift delta of Eq. (36), x^F - (0, delta) lies on the
-    polyline through the (S1) surface positions; the surface nodes did slide along it."""
+def surface_step(name, boundary_curve, v):
+    """One smoothing step; returns (S1 surface, final surface minus the Eq. (36) shift delta),
+    both ordered from the axis to the wall."""
     mesh = paper_mesh(name)
-    ale = ALEMotion(mesh, numerics(name, smoothing="every_step"), wall_slip=True)
-    x, dt = mesh.points.copy(), 2e-3
-    v = disturbed_velocity(mesh, x, seed=1)
+    ale = ALEMotion(mesh, numerics(name, smoothing="every_step"), wall_slip=True,
+                    boundary_curve=boundary_curve)
+    x, dt = mesh.points.copy(), 1.0
     chain = ale.roles.chain_nodes[ale.roles.chain_ptr[0]:ale.roles.chain_ptr[1]]
     assert set(chain) == set(mesh.boundary_nodes("free_surface"))
+    chain = chain[np.argsort(x[chain, 0])]
     s1 = ale.lagrangian_move(x, v, dt)[chain]
     xf = ale.step(x, v, dt).points[chain]
-    delta = xf[0, 1] - s1[0, 1]  # the corner at one end moves only by the shift
+    delta = xf[0, 1] - s1[0, 1]  # the axis corner moves only by the shift
     assert abs(delta) > 0
-    on_curve = distance_to_polyline(xf - [0.0, delta], s1)
-    assert on_curve.max() < TOL
-    assert np.abs(xf - s1)[1:-1, 0].max() > 1e-5  # they slid
+    return s1, xf - [0.0, delta]
+
+
+@pytest.mark.parametrize("name", ["no_baffle", "two_baffles"])
+def test_free_surface_on_its_moved_polyline(name):
+    """boundary_curve='linear': after smoothing and the vertical shift of Eq. (36), every
+    surface node lies on the polyline through the (S1) surface positions (1e-12 m), and the
+    nodes did slide along it."""
+    mesh = paper_mesh(name)
+    s1, xf = surface_step(name, "linear", disturbed_velocity(mesh, mesh.points, seed=1) * 1e-3)
+    assert distance_to_polyline(xf, s1).max() < TOL
+    assert np.abs(xf - s1)[1:-1, 0].max() > 1e-5
+
+
+def test_free_surface_on_its_moved_smooth_curve():
+    """boundary_curve='cubic' (default): the (S1) surface samples z = H_F + A J0(xi r/R)
+    (A = 10 mm) at nodes that drifted tangentially by up to 3 mm; the slid nodes stay on that
+    analytic surface within 1e-6 m, a tenth of the chord sag kappa h^2/8 = 4.6e-6 m of the
+    10 mm surface cells (where the polyline would place them)."""
+    mesh = paper_mesh("no_baffle")
+    x = mesh.points
+    v = np.zeros_like(x)
+    v[:, 0] = 3e-3 * np.random.default_rng(0).uniform(-1, 1, len(x)) * np.sin(np.pi * x[:, 0] / R)
+    v[:, 1] = 0.01 * j0(XI[0] * (x[:, 0] + v[:, 0]) / R) * x[:, 1] / H_F
+    s1, xf = surface_step("no_baffle", "cubic", v)
+    assert np.abs(xf[:, 1] - (H_F + 0.01 * j0(XI[0] * xf[:, 0] / R))).max() < 1e-6
+    assert np.abs(xf - s1)[1:-1, 0].max() > 1e-3
 
 
 def test_slip_walls_and_baffles_stay_on_their_lines():

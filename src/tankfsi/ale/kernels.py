@@ -144,10 +144,10 @@ def chain_sweep(x, curve, curve_s, chain_ptr, chain_nodes, sigma, t, d):
     """Eq. (34) along each boundary chain (2D: a boundary curve between two corners).
 
     The tangential co-ordinate of a node is its normalised arc length t along the curve through
-    the chain's positions after (S1) (`curve`, cumulative lengths `curve_s`); t moves to the
-    average of its two chain neighbours (offsets from the reference parameters `sigma`), and the
-    normal position follows from the curve: the node is placed on it at the new t.
-    End nodes (corners) keep t = 0 and t = 1.
+    the chain's positions after (S1) (`curve`: points and tangents, `curve_s`: cumulative chord
+    lengths); t moves to the average of its two chain neighbours (offsets from the reference
+    parameters `sigma`), and the normal position follows from the curve: the node is placed on
+    it at the new t. End nodes (corners) keep t = 0 and t = 1.
     """
     for ch in range(chain_ptr.shape[0] - 1):
         lo, hi = chain_ptr[ch], chain_ptr[ch + 1]
@@ -177,25 +177,35 @@ def chain_solve(x, curve, curve_s, chain_ptr, chain_nodes, sigma, t):
 
 @njit(cache=True)
 def point_on_curve(curve, curve_s, lo, hi, s):
-    """Point at arc length s on the polyline curve[lo:hi] (cumulative lengths curve_s)."""
+    """Point at chord-length parameter s on the curve through the nodes curve[lo:hi, :2]:
+    cubic Hermite segments with the node tangents curve[:, 2:] (all zero: piecewise linear)."""
     j = np.searchsorted(curve_s[lo:hi], s) + lo
     j = min(max(j, lo + 1), hi - 1)
     seg = curve_s[j] - curve_s[j - 1]
-    w = (s - curve_s[j - 1]) / seg if seg > 0.0 else 0.0
-    return (curve[j - 1, 0] + w * (curve[j, 0] - curve[j - 1, 0]),
-            curve[j - 1, 1] + w * (curve[j, 1] - curve[j - 1, 1]))
+    u = (s - curve_s[j - 1]) / seg if seg > 0.0 else 0.0
+    h01 = u * u * (3.0 - 2.0 * u)  # Hermite basis: h00 = 1 - h01
+    h10, h11 = u * (1.0 - u) ** 2 * seg, -u * u * (1.0 - u) * seg
+    out = np.empty(2)
+    for k in range(2):
+        p0, p1 = curve[j - 1, k], curve[j, k]
+        out[k] = p0 + h01 * (p1 - p0) + h10 * curve[j - 1, 2 + k] + h11 * curve[j, 2 + k]
+    return out[0], out[1]
 
 
 @njit(cache=True)
-def chain_curves(x, chain_ptr, chain_nodes, curve, curve_s, t):
-    """Polyline through the current chain positions: points, cumulative arc length and the
-    normalised arc-length parameter t of each chain node."""
+def chain_curves(x, chain_ptr, chain_nodes, curve, curve_s, t, cubic):
+    """Curve through the current chain positions: points, cumulative chord length, the
+    normalised parameter t of each node and, if `cubic`, the node tangents dx/ds of the
+    parabola through each node and its two neighbours (one-sided at the ends; chains of two
+    segments or more), which make the curve a C1 cubic interpolant exact for parabolas.
+    Collinear nodes give collinear tangents: straight boundaries stay straight."""
     for ch in range(chain_ptr.shape[0] - 1):
         lo, hi = chain_ptr[ch], chain_ptr[ch + 1]
         curve_s[lo] = 0.0
         for q in range(lo, hi):
             a = chain_nodes[q]
             curve[q, 0], curve[q, 1] = x[a, 0], x[a, 1]
+            curve[q, 2], curve[q, 3] = 0.0, 0.0
             if q > lo:
                 curve_s[q] = curve_s[q - 1] + math.hypot(curve[q, 0] - curve[q - 1, 0],
                                                          curve[q, 1] - curve[q - 1, 1])
@@ -203,6 +213,24 @@ def chain_curves(x, chain_ptr, chain_nodes, curve, curve_s, t):
         for q in range(lo, hi):
             t[q] = curve_s[q] / length if length > 0.0 else 0.0
         t[hi - 1] = 1.0
+        if cubic and hi - lo >= 3:
+            parabola_tangents(curve, curve_s, lo, hi)
+
+
+@njit(cache=True)
+def parabola_tangents(curve, curve_s, lo, hi):
+    for q in range(lo, hi):
+        m = min(max(q, lo + 1), hi - 2)  # centre of the three nodes used
+        h0, h1 = curve_s[m] - curve_s[m - 1], curve_s[m + 1] - curve_s[m]
+        for k in range(2):
+            s0 = (curve[m, k] - curve[m - 1, k]) / h0
+            s1 = (curve[m + 1, k] - curve[m, k]) / h1
+            if q == m:
+                curve[q, 2 + k] = (h1 * s0 + h0 * s1) / (h0 + h1)
+            elif q < m:
+                curve[q, 2 + k] = ((2 * h0 + h1) * s0 - h0 * s1) / (h0 + h1)
+            else:
+                curve[q, 2 + k] = ((2 * h1 + h0) * s1 - h1 * s0) / (h0 + h1)
 
 
 @njit(cache=True)

@@ -85,6 +85,8 @@ class ALEMotion:
     smoothing_form: 'displacement' averages node displacements from the initial mesh (D31,
         keeps the designed grading); 'position' averages positions literally.
     weighting: 'inverse_distance' (1/|X_A - X_M|^2, D31) or 'simple' (the paper's).
+    boundary_curve: the curve through the (S1) boundary nodes on which (S2-1) places them:
+        'cubic' (C1 Hermite, parabolic tangents) or 'linear' (D30).
     quality_trigger: also smooth when the min scaled Jacobian falls below it (D33; 0 = off).
     inversion_limit: refuse a mesh whose min scaled Jacobian is at or below it (D35).
     max_iterations: cap of the Gauss-Seidel iterations (D34).
@@ -94,7 +96,7 @@ class ALEMotion:
                  sound_speed: float = DEFAULT_SOUND_SPEED, *, smoother: str = "direct",
                  smoothing_form: str = "displacement", weighting: str = "inverse_distance",
                  quality_trigger: float = 0.6, inversion_limit: float = 0.05,
-                 max_iterations: int = 50):
+                 max_iterations: int = 50, boundary_curve: str = "cubic"):
         if not mesh.axisymmetric:
             raise NotImplementedError("the ALE volume correction is axisymmetric (2 pi r dA)")
         self.cells = np.ascontiguousarray(mesh.cells, dtype=np.int64)
@@ -108,7 +110,7 @@ class ALEMotion:
         self.initial_time_step = self.critical_time_step(initial)  # (dt)_ini
         self.preset_time_step = numerics.eps_T * self.initial_time_step  # Eq. (38)
         self.smoother = make_smoother(smoother, self.roles, initial, smoothing_form, weighting,
-                                      numerics.eps_S, max_iterations)
+                                      numerics.eps_S, max_iterations, boundary_curve)
         self.node_size = nearest_neighbour_distance(initial, self.roles)
         self._shifted = np.zeros(len(initial), dtype=np.bool_)
         self._shifted[self.roles.surface_shifted] = True

@@ -25,22 +25,24 @@ class Smoother:
     """Common set-up: the reference mesh, the chain parameters and the averaging weights."""
 
     def __init__(self, roles: NodeRoles, initial: np.ndarray, form: str, weighting: str,
-                 eps_S: float, max_iterations: int):
+                 eps_S: float, max_iterations: int, cubic: bool):
         self.roles, self.eps_S, self.max_iterations = roles, eps_S, max_iterations
+        self.cubic = cubic
         displacement = form == "displacement"
         self.reference = initial.copy() if displacement else np.zeros_like(initial)
         n_chain = len(roles.chain_nodes)
         self.sigma = np.zeros(n_chain)  # tangential reference parameter of Eq. (34)
-        self.curve, self.curve_s, self.t = np.empty((n_chain, 2)), np.empty(n_chain), np.empty(n_chain)
+        self.curve, self.curve_s, self.t = np.empty((n_chain, 4)), np.empty(n_chain), np.empty(n_chain)
         if displacement:
             k.chain_curves(initial, roles.chain_ptr, roles.chain_nodes, self.curve,
-                           self.curve_s, self.sigma)
+                           self.curve_s, self.sigma, False)
         self.weights = averaging_weights(roles, initial, weighting)
 
     def boundary_curves(self, x):
         """The curves through the (S1) positions of every chain, which (S2-1) keeps."""
         r = self.roles
-        k.chain_curves(x, r.chain_ptr, r.chain_nodes, self.curve, self.curve_s, self.t)
+        k.chain_curves(x, r.chain_ptr, r.chain_nodes, self.curve, self.curve_s, self.t,
+                       self.cubic)
 
 
 def averaging_weights(roles: NodeRoles, initial: np.ndarray, weighting: str) -> np.ndarray:
@@ -101,10 +103,12 @@ SMOOTHERS = {"direct": DirectSmoother, "gauss-seidel": GaussSeidelSmoother}
 
 
 def make_smoother(name: str, roles: NodeRoles, initial: np.ndarray, form: str, weighting: str,
-                  eps_S: float, max_iterations: int) -> Smoother:
+                  eps_S: float, max_iterations: int, boundary_curve: str) -> Smoother:
     for option, value, valid in (("smoother", name, SMOOTHERS),
                                  ("smoothing_form", form, ("displacement", "position")),
-                                 ("weighting", weighting, ("inverse_distance", "simple"))):
+                                 ("weighting", weighting, ("inverse_distance", "simple")),
+                                 ("boundary_curve", boundary_curve, ("cubic", "linear"))):
         if value not in valid:
             raise ValueError(f"{option} must be one of {sorted(valid)}, got {value!r}")
-    return SMOOTHERS[name](roles, initial, form, weighting, eps_S, max_iterations)
+    return SMOOTHERS[name](roles, initial, form, weighting, eps_S, max_iterations,
+                           boundary_curve == "cubic")
