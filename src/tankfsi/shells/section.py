@@ -5,7 +5,8 @@ Generalised strains e = (eps_s, gamma, kappa_s, eps_theta, kappa_theta) and resu
 S = (N_s, Q, M_s, N_theta, M_theta), per unit reference length of meridian and circumference:
 
     N_s = C (eps_s + nu eps_theta),      N_theta = C (eps_theta + nu eps_s),   C = E t/(1 - nu^2)
-    M_s = D (kappa_s + nu kappa_theta),  M_theta = D (kappa_theta + nu kappa_s), D = E t^3/(12(1 - nu^2))
+    M_s = D (kappa_s + nu kappa_theta),  M_theta = D (kappa_theta + nu kappa_s),
+    D = E t^3/(12(1 - nu^2)),
     Q   = k G t gamma,  G = E/(2(1 + nu)),  k = 5/6 (shear correction).
 
 The law is hyperelastic (strain energy 1/2 e . S), so the tangent is symmetric.

@@ -106,31 +106,37 @@ class ShellStructure:
 
     def internal_force_and_tangent(self, u: np.ndarray):
         """f_int(u) (free equations) and K_T(u) (CSR)."""
-        data = self.pattern.new_data()
-        f = np.zeros(self.pattern.n_equations)
-        _assemble_internal(self.reference_coordinates, self.element_displacements(u), self._C,
-                           self.linear, self.pattern.element_positions,
-                           self.pattern.element_equations, data, f)
+        f, data, _ = self._assemble(u, self.linear)
         return f, self.pattern.matrix(data)
 
     def internal_force(self, u: np.ndarray) -> np.ndarray:
-        return self.internal_force_and_tangent(u)[0]
+        return self._assemble(u, self.linear)[0]
 
     def tangent(self, u: np.ndarray) -> sp.csr_matrix:
-        return self.internal_force_and_tangent(u)[1]
+        return self.pattern.matrix(self._assemble(u, self.linear)[1])
+
+    def strain_energy(self, u: np.ndarray) -> float:
+        """W(u): the integrated 1/2 e . S of all elements."""
+        return self._assemble(u, self.linear)[2]
 
     def linear_stiffness(self) -> sp.csr_matrix:
         """K of the linear model (tangent at u = 0; used for Rayleigh damping)."""
+        return self.pattern.matrix(self._assemble(self.zeros(), True)[1])
+
+    def _assemble(self, u: np.ndarray, linear: bool):
         data = self.pattern.new_data()
         f = np.zeros(self.pattern.n_equations)
-        _assemble_internal(self.reference_coordinates, np.zeros(self.element_dofs.shape), self._C, True,
-                           self.pattern.element_positions, self.pattern.element_equations,
-                           data, f)
-        return self.pattern.matrix(data)
+        energy = _assemble_internal(self.reference_coordinates, self.element_displacements(u),
+                                    self._C, linear, self.pattern.element_positions,
+                                    self.pattern.element_equations, data, f)
+        return f, data, float(energy)
 
     def mass(self) -> sp.csr_matrix:
         """Consistent mass on the free equations."""
-        return self.pattern.matrix(self._mass_data())
+        data = self.pattern.new_data()
+        _assemble_mass(self.reference_coordinates, self.section.density, self.section.thickness,
+                       self.pattern.element_positions, data)
+        return self.pattern.matrix(data)
 
     def full_mass(self) -> sp.csr_matrix:
         """Consistent mass on all DOFs (for body loads: f = M g); computed once."""
@@ -139,23 +145,13 @@ class ShellStructure:
         return self._full_mass
 
     def _assemble_full_mass(self) -> sp.csr_matrix:
-        n = self.n_dofs
-        Me = np.zeros((len(self.reference_coordinates), 6, 6))
-        for k in range(len(self.reference_coordinates)):
-            element_mass(self.reference_coordinates[k], self.section.density[k], self.section.thickness[k], Me[k])
+        xe, n = self.reference_coordinates, self.n_dofs
+        Me = np.zeros((len(xe), 6, 6))
+        for k in range(len(xe)):
+            element_mass(xe[k], self.section.density[k], self.section.thickness[k], Me[k])
         rows = np.repeat(self.element_dofs, 6, axis=1).ravel()
         cols = np.tile(self.element_dofs, (1, 6)).ravel()
         return sp.csr_matrix((Me.ravel(), (rows, cols)), shape=(n, n))
-
-    def _mass_data(self) -> np.ndarray:
-        data = self.pattern.new_data()
-        _assemble_mass(self.reference_coordinates, self.section.density, self.section.thickness,
-                       self.pattern.element_positions, data)
-        return data
-
-    def strain_energy(self, u: np.ndarray) -> float:
-        return float(_strain_energy(self.reference_coordinates, self.element_displacements(u), self._C,
-                                    self.linear))
 
     def node_dof(self, node: int, component: int) -> int:
         return node * DOFS_PER_NODE + component
@@ -182,11 +178,14 @@ def _check_elements(points, elements):
 
 @njit(cache=True)
 def _assemble_internal(xe, ue, C, linear, positions, equations, data, f):
+    """Add element forces into f and tangents into data; returns the strain energy."""
     fe, Ke = np.zeros(6), np.zeros((6, 6))
+    energy = 0.0
     for k in range(xe.shape[0]):
-        element_force_tangent(xe[k], ue[k], C[k], linear, fe, Ke)
+        energy += element_force_tangent(xe[k], ue[k], C[k], linear, fe, Ke)
         scatter_matrix(positions[k], Ke, data)
         scatter_vector(equations[k], fe, f)
+    return energy
 
 
 @njit(cache=True)
@@ -195,12 +194,3 @@ def _assemble_mass(xe, rho, t, positions, data):
     for k in range(xe.shape[0]):
         element_mass(xe[k], rho[k], t[k], Me)
         scatter_matrix(positions[k], Me, data)
-
-
-@njit(cache=True)
-def _strain_energy(xe, ue, C, linear):
-    fe, Ke = np.zeros(6), np.zeros((6, 6))
-    total = 0.0
-    for k in range(xe.shape[0]):
-        total += element_force_tangent(xe[k], ue[k], C[k], linear, fe, Ke)
-    return total
