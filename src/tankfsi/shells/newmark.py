@@ -75,7 +75,8 @@ class Newmark:
     # -- Eq. (17) and its tangent --------------------------------------------------------------
 
     def residual_and_tangent(self, u_new: np.ndarray, state: ShellState, load: ShellLoad):
-        """r(u^{n+1}) of Eq. (17) on the free equations, and the effective tangent."""
+        """r(u^{n+1}) of Eq. (17) on the free equations, the effective tangent, and the norm of
+        the external force f^{n+1} (a scale for the residual tolerance)."""
         s, dofs = self.structure, self.structure.dofs
         v_new, a_new = self.kinematics(u_new, state)
         f_int, K = s.internal_force_and_tangent(u_new)
