@@ -205,3 +205,21 @@ def test_smoothing_event_is_logged(caplog):
     assert f"{update.iterations} iterations" in message and "every_step" in message
     assert "volume change corrected" in message
     assert ale.smoothing_events == 1
+
+
+def test_smoothing_courant_limit_spreads_an_event():
+    """D36: with max_smoothing_courant = C, a smoothing event whose full correction would move a
+    node by c > C local cell sizes takes the fraction C/c of it (interior nodes on the straight
+    line to the smoothed position, to 1e-15 m), so smoothing_courant = C (to 1e-12)."""
+    mesh = paper_mesh("one_baffle")
+    full = ALEMotion(mesh, numerics("one_baffle", smoothing="every_step"))
+    x = jittered(mesh, full, 0.3)
+    complete = full.step(x, 0 * x, 1e-6)
+    limit = complete.smoothing_courant / 4
+    assert complete.smoothing_courant > 0.1
+    limited = ALEMotion(mesh, numerics("one_baffle", smoothing="every_step"),
+                        max_smoothing_courant=limit).step(x, 0 * x, 1e-6)
+    assert limited.smoothing_courant == pytest.approx(limit, rel=1e-12)
+    inner = full.roles.interior
+    expected = x[inner] + 0.25 * (complete.points[inner] - x[inner])
+    assert np.abs(limited.points[inner] - expected).max() < 1e-15

@@ -166,13 +166,21 @@ def chain_solve(x, curve, curve_s, chain_ptr, chain_nodes, sigma, t):
     between the two corners (t = sigma when sigma is the initial parametrisation)."""
     for ch in range(chain_ptr.shape[0] - 1):
         lo, hi = chain_ptr[ch], chain_ptr[ch + 1]
-        length = curve_s[hi - 1]
         first, last = t[lo] - sigma[lo], t[hi - 1] - sigma[hi - 1]
         for q in range(lo + 1, hi - 1):
             w = (q - lo) / (hi - 1 - lo)
             t[q] = sigma[q] + (1.0 - w) * first + w * last
+    place_on_chains(x, curve, curve_s, chain_ptr, chain_nodes, t)
+
+
+@njit(cache=True)
+def place_on_chains(x, curve, curve_s, chain_ptr, chain_nodes, t):
+    """Put every inner chain node on its curve at its parameter t."""
+    for ch in range(chain_ptr.shape[0] - 1):
+        lo, hi = chain_ptr[ch], chain_ptr[ch + 1]
+        for q in range(lo + 1, hi - 1):
             a = chain_nodes[q]
-            x[a, 0], x[a, 1] = point_on_curve(curve, curve_s, lo, hi, t[q] * length)
+            x[a, 0], x[a, 1] = point_on_curve(curve, curve_s, lo, hi, t[q] * curve_s[hi - 1])
 
 
 @njit(cache=True)

@@ -87,6 +87,8 @@ class ALEMotion:
     weighting: 'inverse_distance' (1/|X_A - X_M|^2, D31) or 'simple' (the paper's).
     boundary_curve: the curve through the (S1) boundary nodes on which (S2-1) places them:
         'cubic' (C1 Hermite, parabolic tangents) or 'linear' (D30).
+    max_smoothing_courant: if set, a smoothing event moves no node by more than this many
+        local cell sizes (the rest follows at the next steps, D36); None = the paper's.
     quality_trigger: also smooth when the min scaled Jacobian falls below it (D33; 0 = off).
     inversion_limit: refuse a mesh whose min scaled Jacobian is at or below it (D35).
     max_iterations: cap of the Gauss-Seidel iterations (D34).
@@ -96,7 +98,8 @@ class ALEMotion:
                  sound_speed: float = DEFAULT_SOUND_SPEED, *, smoother: str = "direct",
                  smoothing_form: str = "displacement", weighting: str = "inverse_distance",
                  quality_trigger: float = 0.6, inversion_limit: float = 0.05,
-                 max_iterations: int = 50, boundary_curve: str = "cubic"):
+                 max_iterations: int = 50, boundary_curve: str = "cubic",
+                 max_smoothing_courant: float | None = None):
         if not mesh.axisymmetric:
             raise NotImplementedError("the ALE volume correction is axisymmetric (2 pi r dA)")
         self.cells = np.ascontiguousarray(mesh.cells, dtype=np.int64)
@@ -105,6 +108,7 @@ class ALEMotion:
         self.signal_speed = sound_speed + numerics.peak_flow_velocity  # c + u of Eq. (37)
         self.quality_trigger = quality_trigger
         self.inversion_limit = inversion_limit
+        self.max_smoothing_courant = max_smoothing_courant
         initial = np.ascontiguousarray(mesh.points, dtype=float)
         self.initial_volume = k.axisymmetric_volume(initial, self.cells)
         self.initial_time_step = self.critical_time_step(initial)  # (dt)_ini
@@ -181,7 +185,13 @@ class ALEMotion:
         x0 = x.copy()
         iterations = self.smoother.smooth(x)
         shift = np.sqrt(((x - x0) ** 2).sum(axis=1))
-        return iterations, float(shift.max()), float((shift / self.node_size).max())
+        courant = (shift / self.node_size).max()
+        limit = self.max_smoothing_courant
+        if limit is not None and courant > limit:  # D36: spread the event over several steps
+            self.smoother.relax(x, x0, limit / courant)
+            shift = np.sqrt(((x - x0) ** 2).sum(axis=1))
+            courant = (shift / self.node_size).max()
+        return iterations, float(shift.max()), float(courant)
 
     def correct_volume(self, x) -> tuple[float, MeshMeasures]:
         """Eq. (36): shift the free surface vertically by -Delta V / Area so that the fuel keeps

@@ -43,6 +43,16 @@ class Smoother:
         r = self.roles
         k.chain_curves(x, r.chain_ptr, r.chain_nodes, self.curve, self.curve_s, self.t,
                        self.cubic)
+        self.t_moved = self.t.copy()
+
+    def relax(self, x, moved, fraction):
+        """Take only `fraction` of the last smoothing, from the (S1) positions `moved`: interior
+        nodes on the straight line, boundary nodes along their curve (D36)."""
+        r = self.roles
+        self.t[:] = self.t_moved + fraction * (self.t - self.t_moved)
+        k.place_on_chains(x, self.curve, self.curve_s, r.chain_ptr, r.chain_nodes, self.t)
+        x[r.interior] = moved[r.interior] + fraction * (x[r.interior] - moved[r.interior])
+        k.copy_ties(x, r.tie_from, r.tie_to)
 
 
 def averaging_weights(roles: NodeRoles, initial: np.ndarray, weighting: str) -> np.ndarray:
