@@ -4,11 +4,11 @@ One call of `ALEMotion.step` per time step:
 (S1)   every node moves with v*, Eq. (33);
        smoothing is needed when the Courant step of the moved mesh falls to eps_T times the
        initial one, Eqs. (37)-(38) (and, decision D33, when the mesh quality falls too low);
-(S2-1) boundary nodes: tangential simple averaging along their boundary curve, Eq. (34);
-(S2-2) interior nodes: simple averaging, Eq. (35); (S2-1)/(S2-2) repeat until Eq. (39);
+(S2-1) boundary nodes: tangential averaging along their boundary curve, Eq. (34);
+(S2-2) interior nodes: averaging, Eq. (35); (S2-1)/(S2-2) repeat until Eq. (39) (D31, D34);
        the free surface is shifted to restore the initial fuel volume, Eq. (36);
        mesh velocity v_hat = (x^F - x^c)/dt; the quality monitor refuses a mesh about to fold.
-Decisions D30-D35 in docs/decisions.md.
+Decisions D30-D36 in docs/decisions.md.
 """
 
 from __future__ import annotations
@@ -89,7 +89,8 @@ class ALEMotion:
         'cubic' (C1 Hermite, parabolic tangents) or 'linear' (D30).
     max_smoothing_courant: if set, a smoothing event moves no node by more than this many
         local cell sizes (the rest follows at the next steps, D36); None = the paper's.
-    quality_trigger: also smooth when the min scaled Jacobian falls below it (D33; 0 = off).
+    quality_trigger: also smooth when the min scaled Jacobian falls below this fraction of its
+        initial value (1 for our rectangular cells) (D33; 0 = off).
     inversion_limit: refuse a mesh whose min scaled Jacobian is at or below it (D35).
     max_iterations: cap of the Gauss-Seidel iterations (D34).
     """
@@ -112,6 +113,7 @@ class ALEMotion:
         initial = np.ascontiguousarray(mesh.points, dtype=float)
         self.initial_volume = k.axisymmetric_volume(initial, self.cells)
         self.initial_time_step = self.critical_time_step(initial)  # (dt)_ini
+        self.initial_quality = self.measure(initial).min_scaled_jacobian
         self.preset_time_step = numerics.eps_T * self.initial_time_step  # Eq. (38)
         self.smoother = make_smoother(smoother, self.roles, initial, smoothing_form, weighting,
                                       numerics.eps_S, max_iterations, boundary_curve)
@@ -175,7 +177,7 @@ class ALEMotion:
             return "every_step"
         if now.h_min / self.signal_speed <= self.preset_time_step:
             return "courant"
-        if now.min_scaled_jacobian < self.quality_trigger:
+        if now.min_scaled_jacobian < self.quality_trigger * self.initial_quality:
             return "quality"
         return ""
 

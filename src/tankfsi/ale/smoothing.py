@@ -32,7 +32,8 @@ class Smoother:
         self.reference = initial.copy() if displacement else np.zeros_like(initial)
         n_chain = len(roles.chain_nodes)
         self.sigma = np.zeros(n_chain)  # tangential reference parameter of Eq. (34)
-        self.curve, self.curve_s, self.t = np.empty((n_chain, 4)), np.empty(n_chain), np.empty(n_chain)
+        self.curve = np.empty((n_chain, 4))  # points and tangents of the boundary curves
+        self.curve_s, self.t = np.empty(n_chain), np.empty(n_chain)
         if displacement:
             k.chain_curves(initial, roles.chain_ptr, roles.chain_nodes, self.curve,
                            self.curve_s, self.sigma, False)
