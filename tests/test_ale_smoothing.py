@@ -223,3 +223,23 @@ def test_smoothing_courant_limit_spreads_an_event():
     inner = full.roles.interior
     expected = x[inner] + 0.25 * (complete.points[inner] - x[inner])
     assert np.abs(limited.points[inner] - expected).max() < 1e-15
+
+
+def test_smoothing_that_would_fold_is_rejected(caplog):
+    """D35: a sharp dent of the no-slip bottom (10 mm high, 5 mm wide, the fuel above moving
+    with it) is a valid (S1) mesh (scaled Jacobian 0.68), but its Laplacian smoothing folds the
+    2.5 mm cells above the dent; the step keeps the unsmoothed mesh (to the last bit), says so
+    in the update and in a warning, and does not raise."""
+    mesh = paper_mesh("no_baffle")
+    ale = ALEMotion(mesh, numerics(smoothing="every_step"))
+    x, dt = mesh.points.copy(), 1.0
+    v = np.zeros_like(x)
+    v[:, 1] = 0.01 * np.exp(-((x[:, 0] - 0.1) / 0.005) ** 2) * np.exp(-x[:, 1] / 0.2)
+    moved = ale.lagrangian_move(x, v, dt)
+    ale.correct_volume(moved)
+    with caplog.at_level("WARNING", logger="tankfsi.ale"):
+        update = ale.step(x, v, dt)
+    assert update.smoothing_rejected and not update.smoothed and update.trigger == "every_step"
+    assert np.array_equal(update.points, moved)
+    assert update.min_scaled_jacobian == pytest.approx(0.677, abs=1e-3)
+    assert "would fold" in caplog.records[-1].getMessage()

@@ -64,6 +64,7 @@ class ALEUpdate:
     max_smoothing_shift: float = 0.0  # largest |x^F - x^0| of the smoothing, m
     smoothing_courant: float = 0.0  # largest |x^F - x^0| / (local cell size): the convective
     #   Courant number that the smoothing adds through v* - v_hat (D36)
+    smoothing_rejected: bool = False  # the smoothing would have folded a cell (D35)
 
 
 def nearest_neighbour_distance(points: np.ndarray, roles) -> np.ndarray:
@@ -141,23 +142,32 @@ class ALEMotion:
         x = self.lagrangian_move(points, v_star, dt)  # (S1)
         dv, now = self.correct_volume(x)
         trigger = self.smoothing_trigger(now)
-        iterations, shift, courant = 0, 0.0, 0.0
+        iterations, shift, courant, smoothed, rejected = 0, 0.0, 0.0, False, False
         if trigger:
+            moved, unsmoothed = x.copy(), now
             iterations, shift, courant = self.smooth(x)  # (S2)
             dv_smoothing, now = self.correct_volume(x)
-            dv += dv_smoothing
-            self.smoothing_events += 1
+            smoothed = True
+            if now.min_scaled_jacobian <= self.inversion_limit < unsmoothed.min_scaled_jacobian:
+                log.warning("ALE smoothing (%s) would fold cell %d (scaled Jacobian %.3g); the "
+                            "step keeps the unsmoothed mesh (D35)", trigger, now.worst_cell,
+                            now.min_scaled_jacobian)
+                x, now, shift, courant, smoothed, rejected = moved, unsmoothed, 0.0, 0.0, False, True
+            else:
+                dv += dv_smoothing
+                self.smoothing_events += 1
         if now.min_scaled_jacobian <= self.inversion_limit:
             raise self._inversion_error(points, x, now, trigger)
-        if trigger:
+        if smoothed:
             log.info("ALE smoothing (%s): %d iterations, largest shift %.3g m (%.2f local "
                      "cells), volume change corrected %.3g m^3, min scaled Jacobian %.3f",
                      trigger, iterations, shift, courant, dv, now.min_scaled_jacobian)
-        return ALEUpdate(points=x, mesh_velocity=(x - points) / dt, smoothed=bool(trigger),
+        return ALEUpdate(points=x, mesh_velocity=(x - points) / dt, smoothed=smoothed,
                          iterations=iterations, volume_correction=dv,
                          min_scaled_jacobian=now.min_scaled_jacobian, trigger=trigger,
                          critical_time_step=now.h_min / self.signal_speed,
-                         max_smoothing_shift=shift, smoothing_courant=courant)
+                         max_smoothing_shift=shift, smoothing_courant=courant,
+                         smoothing_rejected=rejected)
 
     def lagrangian_move(self, points, v_star, dt) -> np.ndarray:
         """(S1), Eq. (33): x^0 = x^c + v* dt, then the exact constraints: r = 0 on the axis and
