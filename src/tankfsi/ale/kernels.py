@@ -120,7 +120,24 @@ def axisymmetric_volume_dz(points, cells, shifted):
 def interior_sweep(x, ref, nodes, indptr, indices, weights, d):
     """Eq. (35) for the interior nodes: each moves to the (weighted) average of the other nodes
     of the cells supporting it (CSR lists; all weights 1 is the paper's simple averaging).
-    Writes the move |x^l - x^(l-1)| of each node into d."""
+    Writes the move |x^l - x^(l-1)| of each node into d. 2D (scalar accumulators, 3x faster
+    than the dimension-generic loop of `interior_sweep_nd`)."""
+    for a in nodes:
+        sr = sz = total = 0.0
+        for q in range(indptr[a], indptr[a + 1]):
+            b, w = indices[q], weights[q]
+            total += w
+            sr += w * (x[b, 0] - ref[b, 0])
+            sz += w * (x[b, 1] - ref[b, 1])
+        new_r, new_z = ref[a, 0] + sr / total, ref[a, 1] + sz / total
+        dr, dz = new_r - x[a, 0], new_z - x[a, 1]
+        d[a] = math.sqrt(dr * dr + dz * dz)
+        x[a, 0], x[a, 1] = new_r, new_z
+
+
+@njit(cache=True)
+def interior_sweep_nd(x, ref, nodes, indptr, indices, weights, d):
+    """`interior_sweep` for any dimension (3D meshes)."""
     dim = x.shape[1]
     shift = np.empty(dim)
     for a in nodes:
@@ -156,7 +173,7 @@ def chain_sweep(x, curve, curve_s, chain_ptr, chain_nodes, sigma, t, d):
             t[q] = sigma[q] + 0.5 * ((t[q - 1] - sigma[q - 1]) + (t[q + 1] - sigma[q + 1]))
             a = chain_nodes[q]
             r, z = point_on_curve(curve, curve_s, lo, hi, t[q] * length)
-            d[a] = math.hypot(r - x[a, 0], z - x[a, 1])
+            d[a] = math.sqrt((r - x[a, 0]) ** 2 + (z - x[a, 1]) ** 2)
             x[a, 0], x[a, 1] = r, z
 
 
@@ -193,11 +210,11 @@ def point_on_curve(curve, curve_s, lo, hi, s):
     u = (s - curve_s[j - 1]) / seg if seg > 0.0 else 0.0
     h01 = u * u * (3.0 - 2.0 * u)  # Hermite basis: h00 = 1 - h01
     h10, h11 = u * (1.0 - u) ** 2 * seg, -u * u * (1.0 - u) * seg
-    out = np.empty(2)
-    for k in range(2):
-        p0, p1 = curve[j - 1, k], curve[j, k]
-        out[k] = p0 + h01 * (p1 - p0) + h10 * curve[j - 1, 2 + k] + h11 * curve[j, 2 + k]
-    return out[0], out[1]
+    r = curve[j - 1, 0] + h01 * (curve[j, 0] - curve[j - 1, 0]) + h10 * curve[j - 1, 2] \
+        + h11 * curve[j, 2]
+    z = curve[j - 1, 1] + h01 * (curve[j, 1] - curve[j - 1, 1]) + h10 * curve[j - 1, 3] \
+        + h11 * curve[j, 3]
+    return r, z
 
 
 @njit(cache=True)

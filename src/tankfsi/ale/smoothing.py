@@ -76,8 +76,9 @@ class GaussSeidelSmoother(Smoother):
             k.chain_sweep(x, self.curve, self.curve_s, r.chain_ptr, r.chain_nodes, self.sigma,
                           self.t, d)  # (S2-1), Eq. (34)
             k.copy_ties(x, r.tie_from, r.tie_to)
-            k.interior_sweep(x, self.reference, r.interior, r.indptr, r.indices, self.weights,
-                             d)  # (S2-2), Eq. (35)
+            sweep = k.interior_sweep if x.shape[1] == 2 else k.interior_sweep_nd
+            sweep(x, self.reference, r.interior, r.indptr, r.indices, self.weights,
+                  d)  # (S2-2), Eq. (35)
             largest = d.max()
             first = largest if iteration == 1 else first
             if largest <= self.eps_S * first:  # Eq. (39)
