@@ -145,6 +145,9 @@ class Numerics(Section):
         "paper", description="'paper' = Eqs. (37)-(38); 'fixed' = dt; 'adaptive' = CFL rule"
     )
     dt: Positive | None = Field(None, description="time step for 'fixed', s")
+    max_dt: Positive = Field(
+        1e-4, description="upper bound of the time step of every rule, s (resolves the "
+        "structural response: ~200 steps per period at 46 Hz)")
     courant_safety: float = Field(
         0.5, gt=0, le=1, description="safety factor of the 'adaptive' rule, -"
     )
@@ -159,11 +162,20 @@ class Numerics(Section):
     coupling: Literal["semi-implicit", "staggered"] = Field(
         "semi-implicit", description="FSI coupling; 'staggered' = the paper's Figure 3"
     )
-    structure_model: Literal["nonlinear", "linear"] = Field(
-        "nonlinear", description="geometrically nonlinear shells, or the linear Eq. (16)"
+    structure_model: Literal["nonlinear", "linear", "elastic_piston"] = Field(
+        "nonlinear", description="geometrically nonlinear shells, the linear Eq. (16), or the "
+        "elastic-piston verification model (rigid tank, bottom = rigid disc on a spring)"
     )
     newton_tolerance: float = Field(1e-8, gt=0, lt=1, description="relative residual, -")
     newton_max_iterations: int = Field(25, ge=1, le=200)
+
+
+class Piston(Section):
+    """Elastic-piston verification model (numerics.structure_model = 'elastic_piston'): the
+    tank is rigid except its bottom, a rigid disc of this mass on a spring of this stiffness."""
+
+    mass: Positive = Field(1.0, description="disc mass m, kg")
+    stiffness: Positive = Field(1.0e6, description="spring stiffness k, N/m")
 
 
 class Probe(Section):
@@ -206,6 +218,7 @@ class Case(Section):
     load: Load = Load()
     initial: InitialState = InitialState()
     numerics: Numerics = Numerics()
+    piston: Piston = Piston()
     output: Output = Output()
 
     def geometry(self) -> TankGeometry:

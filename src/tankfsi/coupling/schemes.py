@@ -1,0 +1,188 @@
+"""Coupling schemes, registered by name (`numerics.coupling`). Both take the fuel's prediction
+of the step (v*, ALE mesh, operators: `FuelSolver.predict`) and return the pressure p^{n+1/2}
+and the structure's u^{n+1}; the fuel velocity update follows (Eq. (31)).
+
+- staggered (the paper's Figure 3): the structure step is loaded by the lagged pressure
+  (Eq. (20): f^{n+1} = f^n + int Phi^T (p^n - p^{n-1}) ds, i.e. by the last pressure computed),
+  then the pressure Poisson equation gets the structure acceleration as its Neumann data
+  (Eq. (28b)). Explicit in the added mass: unstable when the fuel's added mass exceeds the
+  structure's mass (Causin, Gerbeau & Nobile 2005), whatever the time step.
+- semi-implicit (default): the pressure equation (30) and the structure's Newmark equation (19)
+  are solved together in every step (Fernandez, Gerbeau & Grandmont 2007); convection,
+  viscosity and the ALE geometry stay explicit. With x = u^{n+1} and v^{n+1} = v0 + c x,
+
+      R_f = H p - b + B T (v0 + c x - v^n) / dt = 0          (Eq. (30), Theta = -B a_wall)
+      R_s = r(x) - (B T)^T p = 0                              (Eq. (19) with the fuel load)
+
+  solved by Newton on (p, x); the LU of the block Jacobian is kept across steps and refreshed
+  when convergence slows (the Jacobian changes only with the mesh and the shell tangent).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..fuel import FuelSolver, Prediction
+from .interface import WettedInterface
+
+SCHEMES: dict[str, type] = {}
+
+
+def scheme(name: str):
+    def register(cls):
+        cls.name = name
+        SCHEMES[name] = cls
+        return cls
+
+    return register
+
+
+class CouplingDiverged(RuntimeError):
+    pass
+
+
+@dataclass
+class CoupledSolution:
+    p: np.ndarray  # p^{n+1/2} at every fuel node, Pa
+    x: np.ndarray  # u^{n+1} on the structure's free equations
+    iterations: int
+    factorizations: int
+
+
+@dataclass(frozen=True)
+class CouplingOptions:
+    tolerance: float = 1e-8
+    max_iterations: int = 25
+    refresh_after: int = 8  # iterations with an old LU before it is refreshed
+    slow_contraction: float = 0.7  # refresh the LU when an iteration reduces the error less
+
+
+class _Scheme:
+    def __init__(self, fuel: FuelSolver, partner, interface: WettedInterface,
+                 options: CouplingOptions = CouplingOptions()):
+        self.fuel, self.partner, self.interface, self.options = fuel, partner, interface, options
+
+    def wall_terms(self, pred: Prediction):
+        """B T (fuel pressure nodes x structure equations) and the fuel rhs without Theta."""
+        B = self.fuel.wall_normal_matrix(pred)
+        BT = (B @ self.interface.T).tocsr()
+        zero = np.zeros_like(pred.mesh.points)
+        return B, BT, self.fuel.pressure_rhs(pred, zero)
+
+
+def consistent_initial_state(fuel: FuelSolver, partner, interface: WettedInterface,
+                             pred: Prediction) -> np.ndarray:
+    """Pressure p^0 and structure acceleration a^0 in equilibrium at t = 0 (the fuel at rest,
+    the load just applied): the added-mass problem
+
+        H p + B T a = b            (Eq. (30) with v = 0 and Theta = -B T a)
+        M a - (B T)^T p = f - f_int
+
+    Starting Newmark (Eqs. (17)-(19)) from this a^0 avoids the undamped +-a oscillation that an
+    inconsistent initial acceleration leaves in the average-acceleration rule. Returns p^0 and
+    sets the partner's a^0."""
+    free = fuel.pressure_solver.free
+    H = fuel.pressure_solver.H
+    B = fuel.wall_normal_matrix(pred)
+    BT = (B @ interface.T).tocsr()
+    b = fuel.pressure_rhs(pred, np.zeros_like(pred.mesh.points))
+    M, f = partner.inertia_problem()
+    p = pred.p_dirichlet.copy()
+    rhs_f = (b - H @ p)[free]
+    rhs_s = f + BT.T @ p
+    BTf = BT[free]
+    J = sp.bmat([[H[free][:, free], BTf], [-BTf.T, M]], format="csc")
+    y = spla.splu(J, permc_spec="MMD_AT_PLUS_A").solve(np.concatenate([rhs_f, rhs_s]))
+    p[free] = y[: len(free)]
+    partner.set_acceleration(y[len(free):])
+    return p
+
+
+@scheme("staggered")
+class Staggered(_Scheme):
+    """The paper's explicit sequence (Figure 3)."""
+
+    def solve(self, pred: Prediction) -> CoupledSolution:
+        B, BT, _ = self.wall_terms(pred)
+        load = BT.T @ self.fuel.state.p  # lagged pressure, Eq. (20)
+        x, iterations = _structure_newton(self.partner, load, self.options)
+        v0, c = self.partner.velocity_affine()
+        a_wall = self.interface.wall_velocity((v0 + c * x - self.partner.velocity()) / pred.dt)
+        p, _ = self.fuel.solve_pressure(pred, a_wall)  # Eq. (30) with Neumann data (28b)
+        return CoupledSolution(p, x, iterations, 0)
+
+
+def _structure_newton(partner, load: np.ndarray, options: CouplingOptions):
+    x = partner.start()
+    reference = max(np.linalg.norm(load), 1e-300)
+    for it in range(1, options.max_iterations + 1):
+        r, K = partner.residual(x)
+        r = r - load
+        reference = max(reference, np.linalg.norm(r) if it == 1 else 0.0)
+        dx = spla.spsolve(K.tocsc(), -r)
+        x = x + dx
+        if np.linalg.norm(dx) <= options.tolerance * max(np.linalg.norm(x), 1e-300):
+            return x, it
+    raise CouplingDiverged(f"structure Newton did not converge in {options.max_iterations} "
+                           "iterations")
+
+
+@scheme("semi-implicit")
+class SemiImplicit(_Scheme):
+    """Pressure and structure together, Newton on (p, x) with a reused block LU."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._lu = None
+        self.factorizations = 0
+
+    def solve(self, pred: Prediction) -> CoupledSolution:
+        fuel, partner, opt = self.fuel, self.partner, self.options
+        free = fuel.pressure_solver.free
+        H = fuel.pressure_solver.H
+        _, BT, b = self.wall_terms(pred)
+        v0, c = partner.velocity_affine()
+        v_n, dt = partner.velocity(), pred.dt
+        p = pred.p_dirichlet.copy()
+        p[free] = fuel.state.p[free]
+        x = partner.start()
+
+        def residuals(p, x):
+            R_f = (H @ p - b + BT @ ((v0 + c * x - v_n) / dt))[free]
+            r_s, K = partner.residual(x)
+            return R_f, r_s - BT.T @ p, K
+
+        R_f, R_s, K = residuals(p, x)
+        ref_f = max(np.linalg.norm(b[free]), np.linalg.norm(R_f), 1e-300)
+        ref_s = max(np.linalg.norm(R_s), np.linalg.norm(BT.T @ p), 1e-300)
+        stale, last = 0, math.inf
+        for it in range(1, opt.max_iterations + 1):
+            error = max(np.linalg.norm(R_f) / ref_f, np.linalg.norm(R_s) / ref_s)
+            if not np.isfinite(error):
+                raise CouplingDiverged("non-finite residual in the coupled pressure-structure "
+                                       "solve")
+            if error <= opt.tolerance:
+                return CoupledSolution(p, x, it - 1, self.factorizations)
+            if (self._lu is None or stale >= opt.refresh_after
+                    or error > opt.slow_contraction * last):
+                self._factor(H, BT, K, free, c / dt)
+                stale = 0
+            delta = self._lu.solve(-np.concatenate([R_f, R_s]))
+            p[free] += delta[: len(free)]
+            x = x + delta[len(free):]
+            stale, last = stale + 1, error
+            R_f, R_s, K = residuals(p, x)
+        raise CouplingDiverged(f"the coupled pressure-structure Newton did not converge in "
+                               f"{opt.max_iterations} iterations (residual {error:.3g})")
+
+    def _factor(self, H, BT, K, free, coefficient) -> None:
+        """LU of [[H_ff, coefficient (B T)_f], [-(B T)_f^T, K_eff]]."""
+        BTf = BT[free]
+        J = sp.bmat([[H[free][:, free], coefficient * BTf], [-BTf.T, K]], format="csc")
+        self._lu = spla.splu(J, permc_spec="COLAMD")  # half the fill of MMD here (measured)
+        self.factorizations += 1

@@ -1,0 +1,115 @@
+"""Probes: the time-history columns of history.csv (the paper's Figures 7 and 12).
+
+Sign and location conventions (decision D9):
+- displacements are relative (tank frame) and positive *downward* (the paper's Figure 7(a));
+- the bottom centre is the shell node on the axis at z = 0;
+- baffle k (k = 1 nearest the free surface, Table III): its free inner edge node, and the
+  stress at 1/3 of the baffle width from the free edge (Figure 12(b)), linearly interpolated;
+- effective stress = von Mises at the more stressed of the two shell surfaces, nodal values
+  recovered from the integration points (docs/shells.md); the integration-point maxima are
+  kept for the summary.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import TankGeometry
+from .mesh.core import FuelMesh, ShellMesh
+from .shells import ShellStructure, shell_stresses
+
+U_R, U_Z = 0, 1
+
+
+def surface_von_mises(structure: ShellStructure, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(nodal, integration-point) von Mises stress, max over the inner and outer surface, Pa."""
+    s = shell_stresses(structure, u)
+    nodal = np.maximum(s.nodal_von_mises["inner"], s.nodal_von_mises["outer"])
+    point = np.maximum(s.von_mises["inner"], s.von_mises["outer"])
+    return nodal, point
+
+
+@dataclass(frozen=True)
+class BaffleProbe:
+    k: int
+    edge_node: int
+    third_nodes: tuple[int, int]  # the shell nodes bracketing the 1/3-width point
+    third_weight: float  # weight of the second node
+    nodes: np.ndarray
+    elements: np.ndarray
+
+
+def _baffle_probe(shell: ShellMesh, k: int, baffle) -> BaffleProbe:
+    nodes = shell.part_nodes(f"baffle{k}")
+    r = shell.points[nodes, 0]
+    target = baffle.hole_radius + (r.max() - baffle.hole_radius) / 3.0
+    j = int(np.clip(np.searchsorted(r, target) - 1, 0, len(r) - 2))
+    w = (target - r[j]) / (r[j + 1] - r[j])
+    return BaffleProbe(k, int(nodes[0]), (int(nodes[j]), int(nodes[j + 1])), float(w), nodes,
+                       shell.part_elements(f"baffle{k}"))
+
+
+def _node_at(points: np.ndarray, candidates: np.ndarray, where: tuple[float, float]) -> int:
+    d = np.linalg.norm(points[candidates] - np.asarray(where), axis=1)
+    return int(candidates[np.argmin(d)])
+
+
+class TankProbes:
+    """Standard columns of history.csv for a tank with shells."""
+
+    def __init__(self, geo: TankGeometry, fuel: FuelMesh, shell: ShellMesh):
+        self.bottom_centre = int(shell.supports["axis"][0])
+        self.fuel_bottom_centre = _node_at(fuel.points, fuel.boundary_nodes("bottom"), (0, 0))
+        self.surface_centre = _node_at(fuel.points, fuel.boundary_nodes("free_surface"),
+                                       (0, geo.fill_height))
+        self.baffles = [_baffle_probe(shell, k, b) for k, b in enumerate(geo.baffles, start=1)]
+
+    @property
+    def columns(self) -> list[str]:
+        cols = ["time_s", "bottom_centre_displacement_m", "bottom_centre_effective_stress_Pa",
+                "bottom_centre_pressure_Pa"]
+        for b in self.baffles:
+            cols += [f"baffle{b.k}_edge_displacement_m", f"baffle{b.k}_effective_stress_Pa",
+                     f"baffle{b.k}_max_effective_stress_Pa"]
+        return cols + ["fuel_volume_m3", "free_surface_centre_z_m"]
+
+    def sample(self, model) -> dict[str, float]:
+        """One history row of a coupled model (`tankfsi.timeloop.Model`)."""
+        u = model.partner.state.u
+        vm_nodal, _ = surface_von_mises(model.structure, u)
+        fuel = model.fuel.state
+        row = {"time_s": fuel.t,
+               "bottom_centre_displacement_m": -u[3 * self.bottom_centre + U_Z],
+               "bottom_centre_effective_stress_Pa": vm_nodal[self.bottom_centre],
+               "bottom_centre_pressure_Pa": fuel.p[self.fuel_bottom_centre]}
+        for b in self.baffles:
+            a, c = b.third_nodes
+            row[f"baffle{b.k}_edge_displacement_m"] = -u[3 * b.edge_node + U_Z]
+            row[f"baffle{b.k}_effective_stress_Pa"] = ((1 - b.third_weight) * vm_nodal[a]
+                                                       + b.third_weight * vm_nodal[c])
+            row[f"baffle{b.k}_max_effective_stress_Pa"] = float(vm_nodal[b.nodes].max())
+        row["fuel_volume_m3"] = model.ale.volume(fuel.points)
+        row["free_surface_centre_z_m"] = fuel.points[self.surface_centre, 1]
+        return row
+
+
+class PistonProbes:
+    """Columns of the elastic-piston verification model."""
+
+    def __init__(self, geo: TankGeometry, fuel: FuelMesh):
+        self.fuel_bottom_centre = _node_at(fuel.points, fuel.boundary_nodes("bottom"), (0, 0))
+        self.surface_centre = _node_at(fuel.points, fuel.boundary_nodes("free_surface"),
+                                       (0, geo.fill_height))
+        self.baffles = []
+
+    columns = ["time_s", "piston_displacement_m", "bottom_centre_pressure_Pa",
+               "fuel_volume_m3", "free_surface_centre_z_m"]
+
+    def sample(self, model) -> dict[str, float]:
+        fuel = model.fuel.state
+        return {"time_s": fuel.t, "piston_displacement_m": float(model.partner.state.u[0]),
+                "bottom_centre_pressure_Pa": fuel.p[self.fuel_bottom_centre],
+                "fuel_volume_m3": model.ale.volume(fuel.points),
+                "free_surface_centre_z_m": fuel.points[self.surface_centre, 1]}
