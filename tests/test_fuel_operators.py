@@ -120,20 +120,24 @@ def test_pressure_solver_kept_factorization_matches_direct_solve(tank):
     assert np.all(p1[dirichlet] == 0)
 
 
-def test_tank_constraints_contact_line_slides():
+def test_tank_constraints_contact_line():
+    """Decision D24 (with the ALE's D32): pinned under no-slip, sliding on request or on slip
+    walls; corners with two slip normals are fully constrained."""
     _, mesh = cylinder_mesh(R, H, 0.05)
-    c = velocity_constraints(mesh, tank_conditions(mesh))
     top = mesh.boundary_nodes("free_surface")
     contact = top[np.argmax(mesh.points[top, 0])]
-    assert contact in c.slip and contact not in c.full  # decision D24
-    wall = np.setdiff1d(mesh.boundary_nodes("wall"), [contact])
-    assert np.all(np.isin(wall, c.full))
     axis_top = top[np.argmin(mesh.points[top, 0])]
-    assert axis_top in c.slip
+    pinned = velocity_constraints(mesh, tank_conditions(mesh))
+    assert contact in pinned.full
+    assert np.all(np.isin(mesh.boundary_nodes("wall"), pinned.full))
+    assert axis_top in pinned.slip
+    sliding = velocity_constraints(mesh, tank_conditions(mesh), contact_line="slip")
+    assert contact in sliding.slip and contact not in sliding.full
     bottom_corners = [i for i in mesh.boundary_nodes("bottom")
                       if mesh.points[i, 0] in (0.0, R)]
     slip_c = velocity_constraints(mesh, tank_conditions(mesh, wall_slip=True))
     assert np.all(np.isin(bottom_corners, slip_c.full))  # two slip normals: a corner
+    assert contact in slip_c.slip
 
 
 def test_time_step_rules():

@@ -16,9 +16,9 @@ pressure kinds
   ``normal_flow`` boundary is then t = -p n -> Gamma of Eq. (A6).
 
 Node rules (decision D24): no-slip wins over slip, slip over normal flow; a node with two
-non-parallel slip normals (a corner) is fully constrained; a no-slip node on a ``free`` boundary
-(the contact line of the free surface at a wall) becomes a slip node, so the surface can slide
-along the wall instead of being pinned.
+non-parallel slip normals (a corner) is fully constrained. The contact line (a no-slip node on
+a ``free`` boundary) is pinned by default, as Eq. (8a) reads and as the ALE motion keeps it
+(D32); `contact_line="slip"` lets it slide along the wall instead.
 """
 
 from __future__ import annotations
@@ -118,12 +118,14 @@ def _node_normals(nodes, pairs, facet_normals):
     return n / np.linalg.norm(n, axis=1, keepdims=True)
 
 
-def velocity_constraints(mesh: FuelMesh, conditions: dict[str, BoundaryCondition]
-                         ) -> VelocityConstraints:
+def velocity_constraints(mesh: FuelMesh, conditions: dict[str, BoundaryCondition],
+                         contact_line: str = "pinned") -> VelocityConstraints:
+    """contact_line: 'pinned' (no-slip holds up to the free surface, Eq. (8a)) or 'slip' (the
+    no-slip node on the free surface slides along the wall), decision D24."""
     records = {kind: _node_facet_pairs(mesh, conditions, kind)
                for kind in ("no_slip", "slip", "normal_flow", "free")}
     no_slip, free = (np.unique(records[k][0]) for k in ("no_slip", "free"))
-    contact = np.intersect1d(no_slip, free)  # contact line: slip along the wall (D24)
+    contact = np.intersect1d(no_slip, free) if contact_line == "slip" else np.zeros(0, int)
     slip_nodes = np.concatenate([records["slip"][0], records["no_slip"][0]])
     slip_facets = np.concatenate([records["slip"][1], records["no_slip"][1]])
     keep = np.isin(records["no_slip"][0], contact)

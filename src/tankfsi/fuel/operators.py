@@ -75,22 +75,55 @@ class PressureTerms:
     GT_v: np.ndarray  # G^T v^n = int Psi^T div v^n dV
     E_v: np.ndarray  # E v^{n+1/2} = int grad Psi^T [(s . grad) v*] dV
     b_P: np.ndarray  # int grad Psi^T g dV
+    V_v: np.ndarray  # int grad Psi^T nu Delta v* dV, Delta v = -curl curl v (decision D22)
 
 
-def pressure_terms(cells, geom: CellGeometry, v_n, v_star, s, g_q) -> PressureTerms:
-    out = _pressure_kernel(cells, geom.grad, geom.weight, geom.radius, geom.phi,
-                           geom.axisymmetric, v_n, v_star, s, g_q, np.zeros((len(v_n), 3)))
-    return PressureTerms(out[:, 0], out[:, 1], out[:, 2])
+def vorticity(cells, geom: CellGeometry, v: np.ndarray, F: np.ndarray,
+              axis_nodes: np.ndarray) -> np.ndarray:
+    """Nodal omega_theta = d v_r/dz - d v_z/dr by lumped L2 projection; 0 on the axis."""
+    omega = _vorticity_kernel(cells, geom.grad, geom.weight, geom.phi, v, np.zeros(len(v)))
+    omega /= F
+    omega[axis_nodes] = 0.0
+    return omega
 
 
 @njit(cache=True, fastmath=True)
-def _pressure_kernel(cells, grad, weight, radius, phi, axisym, v_n, v_star, s, g_q, out):
-    """2D (r, z) quads; out[:, 0] = G^T v^n, out[:, 1] = E v*, out[:, 2] = b_P."""
+def _vorticity_kernel(cells, grad, weight, phi, v, out):
+    nc, nq = weight.shape
+    for c in range(nc):
+        for q in range(nq):
+            w = 0.0
+            for a in range(4):
+                node = cells[c, a]
+                w += v[node, 0] * grad[c, q, a, 1] - v[node, 1] * grad[c, q, a, 0]
+            for a in range(4):
+                out[cells[c, a]] += weight[c, q] * phi[q, a] * w
+    return out
+
+
+def pressure_terms(cells, geom: CellGeometry, v_n, v_star, s, g_q, omega=None, viscosity=0.0
+                   ) -> PressureTerms:
+    """The pieces of Eq. (A10). The viscous term of Eq. (A8), int (mu/rho) grad q . Delta v,
+    is evaluated as -nu int grad q . curl(omega e_theta) with the projected vorticity `omega`
+    of v* (the paper drops it for low-order elements; it is not small at no-slip walls)."""
+    if omega is None:
+        omega, viscosity = np.zeros(len(v_n)), 0.0
+    out = _pressure_kernel(cells, geom.grad, geom.weight, geom.radius, geom.phi,
+                           geom.axisymmetric, v_n, v_star, s, g_q, omega, viscosity,
+                           np.zeros((len(v_n), 4)))
+    return PressureTerms(out[:, 0], out[:, 1], out[:, 2], out[:, 3])
+
+
+@njit(cache=True, fastmath=True)
+def _pressure_kernel(cells, grad, weight, radius, phi, axisym, v_n, v_star, s, g_q, omega, nu,
+                     out):
+    """2D (r, z) quads; out[:, 0] = G^T v^n, out[:, 1] = E v*, out[:, 2] = b_P,
+    out[:, 3] = int grad Psi . nu Delta v*, nu Delta v = nu (d omega/dz, -d omega/dr - omega/r)."""
     nc, nq = weight.shape
     for c in range(nc):
         for q in range(nq):
             w = weight[c, q]
-            div = vr = sr = sz = 0.0
+            div = vr = sr = sz = om = om_r = om_z = 0.0
             d00 = d01 = d10 = d11 = 0.0  # grad v*: d_ij = d v*_i / d x_j
             for a in range(4):
                 node, N = cells[c, a], phi[q, a]
@@ -99,12 +132,17 @@ def _pressure_kernel(cells, grad, weight, radius, phi, axisym, v_n, v_star, s, g
                 vr += N * v_n[node, 0]
                 sr += N * s[node, 0]
                 sz += N * s[node, 1]
+                om += N * omega[node]
+                om_r += omega[node] * dx
+                om_z += omega[node] * dy
                 d00 += v_star[node, 0] * dx
                 d01 += v_star[node, 0] * dy
                 d10 += v_star[node, 1] * dx
                 d11 += v_star[node, 1] * dy
+            lap_r, lap_z = nu * om_z, -nu * om_r
             if axisym:
                 div += vr / radius[c, q]  # hoop term v_r / r of div v^n
+                lap_z -= nu * om / radius[c, q]
             conv0, conv1 = sr * d00 + sz * d01, sr * d10 + sz * d11  # (s . grad) v*
             g0, g1 = g_q[c, q, 0], g_q[c, q, 1]
             for a in range(4):
@@ -113,6 +151,7 @@ def _pressure_kernel(cells, grad, weight, radius, phi, axisym, v_n, v_star, s, g
                 out[node, 0] += w * phi[q, a] * div
                 out[node, 1] += w * (dx * conv0 + dy * conv1)
                 out[node, 2] += w * (dx * g0 + dy * g1)
+                out[node, 3] += w * (dx * lap_r + dy * lap_z)
     return out
 
 

@@ -23,9 +23,12 @@ from .operators import PressureTerms
 from .sparsity import NodalPattern, add_element_matrices
 
 
-def pressure_rhs(terms: PressureTerms, theta: np.ndarray, dt: float) -> np.ndarray:
-    """Right-hand side of Eq. (A10) (before the Dirichlet rows are removed)."""
-    return -terms.GT_v / dt - terms.E_v + theta + terms.b_P
+def pressure_rhs(terms: PressureTerms, theta: np.ndarray, dt: float,
+                 divergence_time: float = 0.0) -> np.ndarray:
+    """Right-hand side of Eq. (A10) with the viscous term of (A8) (before the Dirichlet rows
+    are removed). The divergence of v^n is removed over max(dt, divergence_time) (D23)."""
+    return (-terms.GT_v / max(dt, divergence_time) - terms.E_v + terms.V_v + theta
+            + terms.b_P)
 
 
 @dataclass

@@ -4,6 +4,7 @@
 2. mesh motion: x^{n+1} and v_hat^n (ALE remeshing, Section 3.2); s = v* - v_hat^n  Eq. (13)
 3. operators on the new mesh x^{n+1}: cell geometry, F (lumped), H, and the pressure terms
 4. pressure: H p^{n+1/2} = -(1/dt) G^T v^n - E v^{n+1/2} + Theta^{n+1/2} + b_P   Eq. (30)
+   where the divergence of v^n is removed over max(dt, divergence_time) (decision D23)
 5. velocity: F (v^{n+1} - v^n) / dt = -A v^n + G p - L v^{n+1/2}
              - (dt/2) (Q v^{n+1/2} + R p - S) + Gamma + b_V                  Eq. (31)
    then the nodal wall constraints with v_wall^{n+1} (Eq. (26a)).
@@ -30,7 +31,7 @@ from .boundary import (BoundaryCondition, FacetQuadrature, facet_quadrature, gam
                        velocity_constraints, wall_normal_matrix)
 from .elements import CellGeometry, cell_geometry, quad4
 from .operators import (F_lumped, H_element_matrices, PressureTerms, momentum_terms,
-                        pressure_terms)
+                        pressure_terms, vorticity)
 from .pressure import PressureSolver, SolveInfo, pressure_rhs
 from .sparsity import NodalPattern
 from .wall_motion import WallMotion, wall_acceleration
@@ -114,14 +115,19 @@ class StepReport:
 class FuelSolver:
     def __init__(self, mesh: FuelMesh, fuel: Fuel, conditions: dict[str, BoundaryCondition],
                  wall: WallMotion, body_force: BodyForce, motion: MeshMotion | None = None,
-                 points: np.ndarray | None = None):
+                 points: np.ndarray | None = None, divergence_time: float = 0.0,
+                 contact_line: str = "pinned"):
+        """divergence_time: tau_D of decision D23 (0: the paper's 1/dt); for acoustic time
+        steps pass `tankfsi.fuel.divergence_time(...)`. contact_line: D24."""
         self.mesh, self.fuel, self.wall, self.body_force = mesh, fuel, wall, body_force
         self.motion = motion if motion is not None else StaticMesh()
+        self.divergence_time = divergence_time
         self.nu = fuel.viscosity / fuel.density
         self.ref = quad4()
-        self.constraints = velocity_constraints(mesh, conditions)
+        self.constraints = velocity_constraints(mesh, conditions, contact_line)
         self.pboundary = pressure_boundary(mesh, conditions)
         self.neumann = mesh.facets[self.pboundary.neumann_facets]
+        self.axis_nodes = mesh.boundary_nodes("axis") if "axis" in mesh.tags else np.zeros(0, int)
         self.pressure_solver = PressureSolver(NodalPattern.of_cells(mesh.cells, len(mesh.points)),
                                               self.pboundary.dirichlet)
         x0 = mesh.points if points is None else points
@@ -146,9 +152,10 @@ class FuelSolver:
             geom = cell_geometry(move.points, self.mesh.cells, self.ref, self.mesh.axisymmetric)
             g_q = self.body_force(st.t + 0.5 * dt, geom.points)
             self.pressure_solver.assemble(H_element_matrices(geom, self.fuel.density))
-            terms = pressure_terms(self.mesh.cells, geom, st.v, v_star, s, g_q)
-            p_d = self.pboundary.dirichlet_values(st.t + 0.5 * dt, move.points)
             F = F_lumped(self.mesh.cells, geom, len(move.points))
+            omega = vorticity(self.mesh.cells, geom, v_star, F, self.axis_nodes)
+            terms = pressure_terms(self.mesh.cells, geom, st.v, v_star, s, g_q, omega, self.nu)
+            p_d = self.pboundary.dirichlet_values(st.t + 0.5 * dt, move.points)
             fq = facet_quadrature(move.points, self.mesh.facets, self.mesh.axisymmetric)
         return Prediction(st.t, dt, v_star, s, move, geom, F, g_q, terms, p_d, fq)
 
@@ -164,7 +171,7 @@ class FuelSolver:
         return wall_normal_matrix(self.neumann, fq, len(pred.mesh.points))
 
     def pressure_rhs(self, pred: Prediction, a_wall: np.ndarray) -> np.ndarray:
-        return pressure_rhs(pred.terms, self.theta(pred, a_wall), pred.dt)
+        return pressure_rhs(pred.terms, self.theta(pred, a_wall), pred.dt, self.divergence_time)
 
     def solve_pressure(self, pred: Prediction, a_wall: np.ndarray
                        ) -> tuple[np.ndarray, SolveInfo]:

@@ -73,3 +73,13 @@ def fixed_time_step(ctx: TimeStepContext) -> float:
     if ctx.numerics.dt is None:
         raise ValueError("numerics.time_step = 'fixed' needs numerics.dt")
     return ctx.numerics.dt
+
+
+def divergence_time(ctx: TimeStepContext) -> float:
+    """tau_D of decision D23: the 'adaptive' step with the preset peak flow velocity u of
+    Eq. (37), i.e. the largest step at which the explicit velocity update is stable. Steps
+    shorter than this (the acoustic step of Eq. (37)) remove the divergence of v^n over tau_D
+    instead of dt."""
+    peak = TimeStepContext(ctx.h_min, max(ctx.max_speed, ctx.numerics.peak_flow_velocity),
+                           ctx.body_force, ctx.dim, ctx.fuel, ctx.numerics)
+    return adaptive_time_step(peak)
