@@ -21,8 +21,8 @@ import numpy as np
 
 from tankfsi.ale import ALEMotion
 from tankfsi.case import Case
-from tankfsi.fuel import (FuelSolver, RigidTank, TimeStepContext, min_edge_length,
-                          tank_conditions, time_step, uniform_body_force)
+from tankfsi.fuel import (FuelSolver, RigidTank, TimeStepContext, divergence_time,
+                          min_edge_length, tank_conditions, time_step, uniform_body_force)
 from tankfsi.fuel.initial import perturbed_points
 from tankfsi.load import body_force
 from tankfsi.mesh.axisymmetric import fuel_mesh
@@ -34,11 +34,11 @@ def build(element_size: float):
     geo = case.geometry()
     flat = fuel_mesh(geo, element_size, 0.5)
     mesh = dataclasses.replace(flat, points=perturbed_points(flat, geo, 0.005, 1))
-    solver = FuelSolver(mesh, case.fuel, tank_conditions(mesh), RigidTank(mesh),
-                        uniform_body_force(lambda t: body_force(case.load, t)),
-                        ALEMotion(mesh, case.numerics))
     ctx = TimeStepContext(min_edge_length(mesh.points, mesh.cells), 0.0,
                           case.load.acceleration, 2, case.fuel, case.numerics)
+    solver = FuelSolver(mesh, case.fuel, tank_conditions(mesh), RigidTank(mesh),
+                        uniform_body_force(lambda t: body_force(case.load, t)),
+                        ALEMotion(mesh, case.numerics), divergence_time=divergence_time(ctx))
     return mesh, solver, time_step(ctx)
 
 
@@ -68,6 +68,11 @@ def main() -> None:
         print(f"  {name:16s} {seconds / args.steps * 1e3:7.3f} ms/step")
     print(f"  {'total':16s} {total:7.3f} ms/step")
     print(f"pressure: {iterations / args.steps:.2f} CG iterations/step, {refactors} refactorizations")
+    ps = solver.pressure_solver
+    start = time.perf_counter()
+    ps._factorize(ps._A)
+    print(f"one refactorization of H (sparse LU, when the mesh has drifted): "
+          f"{(time.perf_counter() - start) * 1e3:.1f} ms")
 
 
 if __name__ == "__main__":
