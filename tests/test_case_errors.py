@@ -41,8 +41,7 @@ BAD_CASES = {
     "dt_beyond_end": ("[numerics]\ntime_step = 'fixed'\ndt = 1.0", "numerics.dt"),
     "coarse_mesh": ("[numerics]\nelement_size = 0.2", "numerics.element_size"),
     "unknown_coupling": ("[numerics]\ncoupling = 'monolithic-magic'", "numerics.coupling"),
-    "snapshot_after_end": ("[output]\nsnapshot_interval = {}\nsnapshot_times = [0.1]"
-                           .replace("{}", "0.01"), "output.snapshot_times"),
+    "snapshot_after_end": ("[output]\nsnapshot_times = [0.1]", "output.snapshot_times"),
     "huge_initial_wave": ("[initial]\nsurface_amplitude = 0.5", "initial.surface_amplitude"),
     "probe_outside": ("[[output.probes]]\nname = 'p1'\nkind = 'fuel_pressure'\n"
                       "position = [0.5, 0.1]", "output.probes[0].position"),

@@ -166,6 +166,12 @@ class Numerics(Section):
         "nonlinear", description="geometrically nonlinear shells, the linear Eq. (16), or the "
         "elastic-piston verification model (rigid tank, bottom = rigid disc on a spring)"
     )
+    wall_slip: bool = Field(
+        False, description="slip (inviscid) wetted walls instead of no-slip, Eq. (8a); for "
+        "verification against potential-flow theory")
+    contact_line: Literal["slip", "pinned"] = Field(
+        "slip", description="where the free surface meets a no-slip wall: 'slip' = the contact "
+        "node slides along the wall, 'pinned' = it stays on its wall node (decision D43)")
     newton_tolerance: float = Field(1e-8, gt=0, lt=1, description="relative residual, -")
     newton_max_iterations: int = Field(25, ge=1, le=200)
 
@@ -189,11 +195,11 @@ class Probe(Section):
 class Output(Section):
     """What a run writes: field snapshots (fields.xdmf), history.csv cadence, extra probes."""
 
-    snapshot_interval: Positive | None = Field(
-        0.005, description="time between field snapshots, s (None: use snapshot_times)"
+    snapshot_interval: float = Field(
+        0.005, ge=0, description="time between field snapshots, s (0: none)"
     )
-    snapshot_times: list[Annotated[float, Field(ge=0)]] | None = Field(
-        None, description="explicit snapshot times, s"
+    snapshot_times: list[Annotated[float, Field(ge=0)]] = Field(
+        [], description="extra snapshot times, s (added to the interval's)"
     )
     fields: list[
         Literal["velocity", "pressure", "mesh_displacement", "shell_displacement",

@@ -163,10 +163,7 @@ def _numerics(case: Case) -> list[Problem]:
 def _output(case: Case) -> list[Problem]:
     o, end = case.output, case.numerics.end_time
     out = []
-    if o.snapshot_interval is not None and o.snapshot_times is not None:
-        out.append(("output.snapshot_times", o.snapshot_times,
-                    "give either snapshot_interval or snapshot_times, not both"))
-    for t in o.snapshot_times or []:
+    for t in o.snapshot_times:
         if t > end:
             out.append(("output.snapshot_times", t, f"must lie in [0, end_time = {end} s]"))
     names = [p.name for p in o.probes]

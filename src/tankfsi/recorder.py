@@ -20,7 +20,8 @@ import numpy as np
 from .case import Case, resolved_toml
 from .metrics import response_metrics
 from .mesh.io import write_meshes
-from .output.history import HistoryWriter, read_history
+from .output.checkpoint import load_checkpoint, save_checkpoint
+from .output.history import HistoryWriter, read_history, truncate_history
 from .output.xdmf import XdmfSeries
 from .plots import time_history_figures
 from .probes import PistonProbes, TankProbes, surface_von_mises
@@ -28,13 +29,13 @@ from .runfolder import RunFolder
 
 
 def snapshot_times(case: Case) -> list[float]:
+    """Multiples of the interval up to the end time, plus the listed times."""
     o, end = case.output, case.numerics.end_time
-    if o.snapshot_times is not None:
-        return sorted(set(o.snapshot_times))
-    if o.snapshot_interval is None:
-        return []
-    n = int(math.floor(end / o.snapshot_interval + 1e-9))
-    return [k * o.snapshot_interval for k in range(n + 1)]
+    times = set(o.snapshot_times)
+    if o.snapshot_interval > 0:
+        n = int(math.floor(end / o.snapshot_interval + 1e-9))
+        times |= {k * o.snapshot_interval for k in range(n + 1)}
+    return sorted(times)
 
 
 class Recorder:
@@ -42,17 +43,50 @@ class Recorder:
                  restart: Path | None = None):
         self.case, self.folder, self.model = case, folder, model
         self.checkpoint_every = checkpoint_every
-        folder.write_text("case.resolved.toml", resolved_toml(case))
-        write_meshes(model.fuel_mesh, model.shell_mesh, folder.folder("mesh"))
         geo = case.geometry()
         self.probes = (TankProbes(geo, model.fuel_mesh, model.shell_mesh)
                        if model.structure is not None else PistonProbes(geo, model.fuel_mesh))
-        self.history = HistoryWriter(folder.file("history.csv"), self.probes.columns)
         self.snapshots = snapshot_times(case)
-        self.series = self._series()
         self.steps, self.dts, self.iterations, self.smoothing = 0, [], 0, 0
         self.ip_max = {"bottom": 0.0} | {f"baffle{b.k}": 0.0 for b in self.probes.baffles}
-        self._record()
+        if restart is None:
+            folder.write_text("case.resolved.toml", resolved_toml(case))
+            write_meshes(model.fuel_mesh, model.shell_mesh, folder.folder("mesh"))
+            self.history = HistoryWriter(folder.file("history.csv"), self.probes.columns)
+            self.series = self._series()
+            self._record()
+        else:
+            self._resume(load_checkpoint(restart))
+
+    # -- checkpoints ----------------------------------------------------------------------------
+
+    def _checkpoint(self) -> None:
+        from .timeloop import model_state, reset_caches
+
+        state = model_state(self.model) | {
+            "rec_steps": self.steps, "rec_dts": np.asarray(self.dts),
+            "rec_iterations": self.iterations, "rec_smoothing": self.smoothing,
+            "rec_ip_parts": np.array(list(self.ip_max)), "rec_ip_max": np.array(
+                list(self.ip_max.values()))}
+        path = save_checkpoint(self.folder.file(f"checkpoints/step_{self.steps:07d}.npz"),
+                               state)
+        self.folder.log(f"checkpoint {path.name} at t = {self.model.fuel.state.t:.9g} s")
+        reset_caches(self.model)  # a restart starts without cached factorizations: so do we
+
+    def _resume(self, data: dict) -> None:
+        from .timeloop import reset_caches, restore_state
+
+        restore_state(self.model, data)
+        reset_caches(self.model)
+        t = self.model.fuel.state.t
+        self.steps, self.dts = int(data["rec_steps"]), list(data["rec_dts"])
+        self.iterations, self.smoothing = int(data["rec_iterations"]), int(data["rec_smoothing"])
+        self.ip_max = dict(zip(data["rec_ip_parts"].tolist(), data["rec_ip_max"].tolist()))
+        truncate_history(self.folder.file("history.csv"), t)
+        self.history = HistoryWriter(self.folder.file("history.csv"), self.probes.columns,
+                                     append=True)
+        self.series = self._series(resume_until=t)
+        self.folder.log(f"restart from t = {t:.9g} s (step {self.steps})")
 
     # -- per step -------------------------------------------------------------------------------
 
@@ -70,6 +104,8 @@ class Recorder:
                             f"m^3, min scaled Jacobian {info.min_scaled_jacobian:.3f}")
         if self.steps % self.case.output.history_every == 0:
             self._record()
+        if self.checkpoint_every and self.steps % self.checkpoint_every == 0:
+            self._checkpoint()
         if progress is not None:
             progress(info, self)
 
@@ -90,13 +126,14 @@ class Recorder:
 
     # -- fields ---------------------------------------------------------------------------------
 
-    def _series(self) -> XdmfSeries:
+    def _series(self, resume_until: float | None = None) -> XdmfSeries:
         m = self.model
         fuel, shell = m.fuel_mesh, m.shell_mesh
         points = np.vstack([fuel.points, shell.points])
         blocks = [("quad", fuel.cells), ("line", shell.elements + len(fuel.points))]
         part = np.r_[np.zeros(len(fuel.cells), np.int32), shell.element_part.astype(np.int32)]
-        return XdmfSeries(self.folder.file("fields.xdmf"), points, blocks, {"part": part})
+        return XdmfSeries(self.folder.file("fields.xdmf"), points, blocks, {"part": part},
+                          resume_until)
 
     def _snapshot(self) -> None:
         m = self.model

@@ -76,6 +76,15 @@ class RunFolder:
         self.path.mkdir(parents=True, exist_ok=True)
         (self.path / MARKER).write_text("written by tankfsi\n")
 
+    @classmethod
+    def reopen(cls, path: str | Path) -> "RunFolder":
+        """An existing run folder, kept as it is (restart)."""
+        folder = cls.__new__(cls)
+        folder.path = Path(path)
+        if not (folder.path / MARKER).exists():
+            raise RunFolderError(f"{folder.path} is not a tankfsi output folder")
+        return folder
+
     def file(self, name: str) -> Path:
         return self.path / name
 

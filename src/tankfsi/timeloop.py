@@ -65,12 +65,14 @@ def build_model(case: Case) -> Model:
     g_at = lambda t: body_force(case.load, t, dim=2)  # noqa: E731  (tank-frame body force)
     wall = CoupledWall(len(fuel_mesh.points), fuel_mesh.dim)
     sound_speed = math.sqrt(case.fuel.bulk_modulus / case.fuel.density)
-    ale = ALEMotion(fuel_mesh, case.numerics, wall_slip=False, sound_speed=sound_speed)
+    slip = case.numerics.wall_slip
+    ale = ALEMotion(fuel_mesh, case.numerics, wall_slip=slip, sound_speed=sound_speed)
     points = (perturbed_points(fuel_mesh, geo, case.initial.surface_amplitude,
                                case.initial.surface_mode)
               if case.initial.surface_amplitude else None)
-    fuel = FuelSolver(fuel_mesh, case.fuel, tank_conditions(fuel_mesh), wall,
-                      uniform_body_force(g_at), ale, points=points)
+    fuel = FuelSolver(fuel_mesh, case.fuel, tank_conditions(fuel_mesh, slip), wall,
+                      uniform_body_force(g_at), ale, points=points,
+                      contact_line=case.numerics.contact_line)
     if case.numerics.structure_model == "elastic_piston":
         structure = None
         partner = PistonPartner(case.piston.mass, case.piston.stiffness, g_at)
@@ -144,7 +146,7 @@ def divergence_message(model: Model, t: float, cause: str) -> str:
         ratio = added_mass_ratio(case)
         return (f"staggered coupling diverged at t = {t:.6g} s ({cause}); added-mass ratio "
                 f"~ {ratio:.3g} (fuel column rho_F H_F over plate rho_S t): the explicit "
-                "scheme is unstable for ratios above ~1 whatever the time step; use "
+                "scheme is unstable for ratios above 2 (D42) whatever the time step; use "
                 "numerics.coupling = 'semi-implicit'")
     return (f"the run stopped at t = {t:.6g} s: {cause}; reduce numerics.max_dt or refine "
             "the mesh (numerics.element_size)")
@@ -156,6 +158,34 @@ def added_mass_ratio(case: Case) -> float:
         return case.fuel.density * area * case.fuel.fill_height / case.piston.mass
     return (case.fuel.density * case.fuel.fill_height
             / (case.structure.density * case.tank.bottom_thickness))
+
+
+def model_state(model: Model) -> dict[str, np.ndarray]:
+    """Everything the next steps depend on (checkpoint): the fuel's t, x, v^n, v^{n-1}, p;
+    the structure's u, v, a; the wall velocities of the last two levels."""
+    st = model.fuel.state
+    (t0, w0), (t1, w1) = (model.wall._levels * 2)[-2:]
+    out = {"fuel_t": st.t, "fuel_points": st.points, "fuel_v": st.v, "fuel_v_prev": st.v_prev,
+           "fuel_p": st.p, "wall_t": np.array([t0, t1]), "wall_v": np.stack([w0, w1])}
+    return out | {f"structure_{k}": v for k, v in model.partner.snapshot().items()}
+
+
+def restore_state(model: Model, data: dict) -> None:
+    from .fuel import FuelState
+
+    model.fuel.state = FuelState(float(data["fuel_t"]), data["fuel_points"].copy(),
+                                 data["fuel_v"].copy(), data["fuel_v_prev"].copy(),
+                                 data["fuel_p"].copy())
+    model.partner.restore({k[len("structure_"):]: v for k, v in data.items()
+                           if k.startswith("structure_")})
+    model.wall._levels = [(float(t), v.copy()) for t, v in zip(data["wall_t"], data["wall_v"])]
+
+
+def reset_caches(model: Model) -> None:
+    """Forget cached factorizations (they only speed up the solves); done at every checkpoint
+    so that a restarted run repeats the continuous one operation for operation."""
+    model.scheme.reset()
+    model.fuel.pressure_solver._stale = True  # its LU is refreshed at the next solve
 
 
 def check_state(model: Model, t: float) -> None:
@@ -202,6 +232,8 @@ def run_analysis(case: Case, folder: RunFolder, progress=None, checkpoint_every:
     started = time.perf_counter()
     model = build_model(case)
     recorder = Recorder(case, folder, model, checkpoint_every, restart)
+    if restart is not None:
+        folder.log(f"continuing to t = {case.numerics.end_time} s")
     try:
         run_steps(model, case.numerics.end_time, recorder.stop_times(),
                   lambda info: recorder.after_step(info, progress))

@@ -6,6 +6,8 @@ the unknown x of the step, and offers what the coupling schemes need:
 - `residual(x)`: the Newmark residual of Eq. (17) *without* the fuel pressure, and its
   effective tangent dr/dx = M/(beta dt^2) + C gamma/(beta dt) + K_T(x);
 - `velocity_affine()`: v^{n+1} = v0 + c x (Eq. (18a) with (18b) solved for a^{n+1});
+- `start_residual()`: the same residual at t^n (for the midpoint form of the semi-implicit
+  scheme);
 - `commit(x)`: the new state; `energy()`: kinetic and strain energy.
 
 `ShellPartner` is the tank shell (issue 3); `PistonPartner` is the elastic-piston verification
@@ -48,6 +50,11 @@ class ShellPartner:
     def begin_step(self, t: float, dt: float) -> None:
         self.integrator.dt = dt
         self._load_new = self._load(t + dt)
+
+    def start_residual(self) -> np.ndarray:
+        """Eq. (17) at t^n without the fuel pressure: M a^n + C v^n + f_int(u^n) - f^n."""
+        M, f = self.inertia_problem()
+        return M @ self.dofs.restrict(self.state.a) - f
 
     def start(self) -> np.ndarray:
         return self.dofs.restrict(self.state.u)
@@ -114,6 +121,10 @@ class PistonPartner:
 
     def begin_step(self, t: float, dt: float) -> None:
         self.dt, self._g_new = dt, self.body_force(t + dt)[1]
+
+    def start_residual(self) -> np.ndarray:
+        M, f = self.inertia_problem()
+        return M @ self.state.a - f
 
     def start(self) -> np.ndarray:
         return self.state.u.copy()

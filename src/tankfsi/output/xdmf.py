@@ -40,7 +40,8 @@ def _pad3(values: np.ndarray) -> np.ndarray:
 
 class XdmfSeries:
     def __init__(self, path: Path, points: np.ndarray, blocks: list[tuple[str, np.ndarray]],
-                 cell_data: dict[str, np.ndarray] | None = None):
+                 cell_data: dict[str, np.ndarray] | None = None,
+                 resume_until: float | None = None):
         self.path = Path(path)
         self.mesh_file = self.path.with_name(self.path.stem + "_mesh.h5")
         self.data_dir = self.path.with_name(self.path.stem + "_data")
@@ -55,6 +56,20 @@ class XdmfSeries:
             for name, values in self.cell_data.items():
                 h5[f"cell/{name}"] = values
         self.snapshots: list[tuple[float, str, dict[str, tuple]]] = []
+        if resume_until is not None:
+            self._resume(resume_until)
+
+    def _resume(self, until: float) -> None:
+        """Keep the snapshots written up to `until` (a restart), drop the later ones."""
+        for file in sorted(self.data_dir.glob("*.h5")):
+            with h5py.File(file, "r") as h5:
+                time = float(h5.attrs["time"])
+                shapes = {name: h5[name].shape for name in h5}
+            if time <= until * (1 + 1e-12) + 1e-300:
+                self.snapshots.append((time, file.name, shapes))
+            else:
+                file.unlink()
+        write_text_atomic(self.path, self._xml())
 
     def write(self, time: float, point_data: dict[str, np.ndarray]) -> None:
         name = f"{len(self.snapshots):05d}.h5"

@@ -1,0 +1,105 @@
+"""The added mass of the incompressible fuel on the structure, from the solver's own pressure
+operator.
+
+With the fuel at rest and no body force, the pressure equation (30) / (A10) keeps only the wall
+term: H p = Theta = -B a_wall (Eq. (A9), Neumann data (28b)), with p = 0 on the free surface
+(Eq. (28a)) and a_wall = T a the wall acceleration of the structure's free equations (Eq. (26a),
+`WettedInterface`). On the non-Dirichlet pressure nodes f,
+
+    p_f = -H_ff^{-1} (B T)_f a,
+
+and the pressure load on the structure (Eq. (3b)), (B T)^T p = -M_A a, is an inertia force with
+
+    M_A = (B T)_f^T H_ff^{-1} (B T)_f                      (symmetric positive semi-definite)
+
+- the operator the coupled step solves implicitly (`coupling.schemes`), so the wet modes
+K phi = omega^2 (M + M_A) phi are the small-amplitude, high-frequency limit of the coupled model
+(no sloshing: p = 0 holds on the undisturbed free surface).
+
+H is the Galerkin Poisson matrix int (1/rho_F) grad Psi^T grad Psi dV of Eq. (A9) without the
+time-step-dependent pressure-gradient projection term (tau/dt) S of the solver's time stepping
+(decision D50). (B T)_f has a few hundred nonzero columns (the wetted normal displacements), so
+M_A is formed exactly by one sparse LU of H_ff and one solve per wetted column; it is dense on
+the wetted equations and zero elsewhere.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..fuel import FuelSolver, RigidTank, StaticMesh, tank_conditions, uniform_body_force
+from ..fuel.operators import H_element_matrices
+from ..mesh.core import FuelMesh
+from .interface import WettedInterface
+
+
+@dataclass(frozen=True)
+class AddedMass:
+    """M_A on the structure's free equations, and the fuel pressure of a structure acceleration."""
+
+    matrix: sp.csr_matrix  # M_A, kg (generalised), n_equations x n_equations
+    wetted: np.ndarray  # structure equations that move the wetted surface normally
+    BT_f: sp.csc_matrix  # (B T) on the non-Dirichlet pressure nodes
+    free: np.ndarray  # non-Dirichlet fuel nodes
+    n_fuel_nodes: int
+    lu: object  # sparse LU of H_ff
+
+    @classmethod
+    def from_operators(cls, H: sp.spmatrix, BT: sp.spmatrix, free: np.ndarray) -> "AddedMass":
+        """M_A = (B T)_f^T H_ff^{-1} (B T)_f from the full Poisson matrix H (all fuel nodes),
+        B T (fuel nodes x structure equations) and the non-Dirichlet nodes `free`."""
+        BT_f = sp.csc_matrix(BT)[free]
+        wetted = np.flatnonzero(np.diff(BT_f.indptr))
+        lu = spla.splu(sp.csc_matrix(H)[free][:, free].tocsc(), permc_spec="MMD_AT_PLUS_A")
+        block = BT_f[:, wetted]
+        dense = block.T @ lu.solve(block.toarray())  # (B T)_w^T H_ff^{-1} (B T)_w
+        rows, cols = np.meshgrid(wetted, wetted, indexing="ij")
+        n = BT.shape[1]
+        matrix = sp.csr_matrix((np.asarray(dense).ravel(), (rows.ravel(), cols.ravel())),
+                               shape=(n, n))
+        return cls(matrix, wetted, BT_f, np.asarray(free), BT.shape[0], lu)
+
+    def pressure(self, a: np.ndarray) -> np.ndarray:
+        """Fuel nodal pressure (Pa, 0 on the free surface) for a structure acceleration a on
+        the free equations (m/s^2): p_f = -H_ff^{-1} (B T)_f a."""
+        p = np.zeros(self.n_fuel_nodes)
+        p[self.free] = -self.lu.solve(self.BT_f @ a)
+        return p
+
+
+def poisson_matrix(cells: np.ndarray, geom, density: float) -> sp.csr_matrix:
+    """H = int (1/rho_F) grad Psi^T grad Psi dV (Eq. (A9)) on all fuel nodes, no conditions."""
+    He = H_element_matrices(geom, density)
+    nen = cells.shape[1]
+    rows = np.repeat(cells, nen, axis=1).ravel()
+    cols = np.tile(cells, (1, nen)).ravel()
+    n = int(cells.max()) + 1
+    return sp.csr_matrix((He.ravel(), (rows, cols)), shape=(n, n))
+
+
+def fuel_added_mass(fuel: FuelSolver, interface: WettedInterface) -> AddedMass:
+    """M_A of `fuel` (its current mesh, boundary conditions and density) on the structure of
+    `interface`. The fuel is taken at rest: the step prediction only supplies the geometry."""
+    pred = fuel.predict(1.0)
+    H = poisson_matrix(fuel.mesh.cells, pred.geom, fuel.fuel.density)
+    BT = fuel.wall_normal_matrix(pred) @ interface.T
+    return AddedMass.from_operators(H, BT, fuel.pressure_solver.free)
+
+
+def resting_fuel(mesh: FuelMesh, fuel_properties) -> FuelSolver:
+    """The tank's fuel solver at rest on its undeformed mesh: the tank conditions (walls and
+    baffle faces wetted, p = 0 on the free surface), no wall motion, no body force."""
+    zero = np.zeros(mesh.dim)
+    return FuelSolver(mesh, fuel_properties, tank_conditions(mesh), RigidTank(mesh),
+                      uniform_body_force(lambda t: zero), StaticMesh())
+
+
+def tank_added_mass(fuel_mesh: FuelMesh, shell_mesh, equation: np.ndarray,
+                    fuel_properties) -> AddedMass:
+    """M_A of the case's fuel on the tank shell with DOF -> equation map `equation`."""
+    interface = WettedInterface.shell(fuel_mesh, shell_mesh, equation)
+    return fuel_added_mass(resting_fuel(fuel_mesh, fuel_properties), interface)
