@@ -158,3 +158,23 @@ def test_time_step_rules():
         0.5 * h / 100.0)
     _, mesh = cylinder_mesh(R, H, 0.05, grading=0.5)
     assert min_edge_length(mesh.points, mesh.cells) == pytest.approx(0.025, rel=0.2)
+
+
+def test_initial_sloshing_mode_is_volume_neutral():
+    """eta = A J0(xi r/R), xi = 3.8317 (root of J1): int eta r dr = 0; the stretched mesh keeps
+    the volume to 1e-3 of pi R^2 A (interpolation of J0 on 20 cells), baffles stay put."""
+    from tankfsi.fuel.initial import mode_root, perturbed_points
+    from tankfsi.geometry import Baffle
+
+    assert mode_root(1) == pytest.approx(3.8317, abs=1e-4)
+    assert mode_root(2) == pytest.approx(7.0156, abs=1e-4)
+    geo, mesh = cylinder_mesh(R, H, 0.01, baffles=[Baffle(0.2, 0.2, 0.003)])
+    A = 0.002
+    points = perturbed_points(mesh, geo, A, 1)
+    moved = type(mesh)(points, mesh.cells, mesh.facets, mesh.facet_tags, mesh.tags)
+    assert abs(moved.volume() - mesh.volume()) < 1e-3 * math.pi * R**2 * A
+    top = mesh.boundary_nodes("free_surface")
+    axis_top = top[np.argmin(mesh.points[top, 0])]
+    assert points[axis_top, 1] - H == pytest.approx(A)
+    baffle = mesh.boundary_nodes("baffle1_upper")
+    assert np.all(points[baffle] == mesh.points[baffle])
