@@ -66,3 +66,19 @@ def test_no_checkerboard_at_small_dt(baffles):
     for _ in range(100):
         solver.step(1e-6)
     assert linear_profile_deviation(solver, case) < 5e-3
+
+
+def test_solver_for_case_paper_tank_two_baffles():
+    """The case-level constructor (ALE motion, tau_D, rigid tank): 200 paper steps of the
+    paper's two-baffle tank keep the hydrostatic state (same references and tolerances)."""
+    from tankfsi.fuel import initial_mesh, solver_for_case, time_step_context
+
+    case = Case.model_validate({"baffles": {"count": 2}, "numerics": {"element_size": 0.03}})
+    mesh = initial_mesh(case, fuel_mesh(case.geometry(), 0.03, case.numerics.edge_grading))
+    solver = solver_for_case(case, mesh)
+    dt = time_step(time_step_context(case, mesh))
+    assert solver.divergence_time > 10 * dt  # D23 active at the acoustic step
+    for _ in range(200):
+        solver.step(dt)
+    assert linear_profile_deviation(solver, case) < 5e-3
+    assert np.abs(solver.state.v).max() < 1e-6

@@ -1,7 +1,18 @@
 """Fuel: axisymmetric incompressible Navier-Stokes in ALE form (Eq. (14)), Q1-Q1, solved by
-the paper's C-fractional step (Eqs. (21)-(31), Appendix (A1)-(A10))."""
+the paper's C-fractional step (Eqs. (21)-(31), Appendix (A1)-(A10)). Decisions D20-D28.
+
+One step (`FuelSolver.step`), or, for a coupled pressure-structure solve, its pieces:
+
+    pred = solver.predict(dt)                  # v*, mesh motion, operators on x^{n+1}
+    H = solver.pressure_solver.H               # Poisson matrix of Eq. (A9) (all nodes)
+    rhs = solver.pressure_rhs(pred, a_wall)    # Eq. (A10) right-hand side incl. Theta(a_wall)
+    B = solver.wall_normal_matrix(pred)        # Theta = -B a_wall.ravel(); wall load = B^T p
+    p, info = solver.solve_pressure(pred, a_wall)
+    v_new = solver.correct(pred, p)            # Eq. (31) + wall constraints, commits the step
+"""
 
 from .boundary import BoundaryCondition, tank_conditions
+from .setup import initial_mesh, solver_for_case, time_step_context
 from .solver import (FuelSolver, FuelState, MeshUpdate, Prediction, StaticMesh, StepReport,
                      uniform_body_force)
 from .timestep import (TIME_STEP_RULES, TimeStepContext, divergence_time, min_edge_length,
@@ -9,8 +20,9 @@ from .timestep import (TIME_STEP_RULES, TimeStepContext, divergence_time, min_ed
 from .wall_motion import (NodeSetMotion, RigidTank, VelocityField, WallMotion, oscillating_wall,
                           piston_bottom, wall_acceleration)
 
-__all__ = ["BoundaryCondition", "tank_conditions", "FuelSolver", "FuelState", "MeshUpdate",
-           "Prediction", "StaticMesh", "StepReport", "uniform_body_force", "TIME_STEP_RULES",
-           "TimeStepContext", "divergence_time", "min_edge_length", "time_step", "NodeSetMotion", "RigidTank",
-           "VelocityField", "WallMotion", "oscillating_wall", "piston_bottom",
-           "wall_acceleration"]
+__all__ = ["BoundaryCondition", "tank_conditions", "initial_mesh", "solver_for_case",
+           "time_step_context", "FuelSolver", "FuelState", "MeshUpdate", "Prediction",
+           "StaticMesh", "StepReport", "uniform_body_force", "TIME_STEP_RULES",
+           "TimeStepContext", "divergence_time", "min_edge_length", "time_step",
+           "NodeSetMotion", "RigidTank", "VelocityField", "WallMotion", "oscillating_wall",
+           "piston_bottom", "wall_acceleration"]
