@@ -4,11 +4,16 @@ the paper's C-fractional step (Eqs. (21)-(31), Appendix (A1)-(A10)). Decisions D
 One step (`FuelSolver.step`), or, for a coupled pressure-structure solve, its pieces:
 
     pred = solver.predict(dt)                  # v*, mesh motion, operators on x^{n+1}
-    H = solver.pressure_solver.H               # Poisson matrix of Eq. (A9) (all nodes)
+    ps = solver.pressure_solver
+    H = ps.H                                   # Poisson matrix of Eq. (A9) (all nodes)
+    H_ff = ps.reduced_H                        # unknown pressures ps.free (p = 0 removed)
     rhs = solver.pressure_rhs(pred, a_wall)    # Eq. (A10) right-hand side incl. Theta(a_wall)
+    b_f = ps.reduced_rhs(rhs, pred.p_dirichlet)
     B = solver.wall_normal_matrix(pred)        # Theta = -B a_wall.ravel(); wall load = B^T p
     p, info = solver.solve_pressure(pred, a_wall)
     v_new = solver.correct(pred, p)            # Eq. (31) + wall constraints, commits the step
+
+(tests/test_fuel_coupling_api.py builds the block system with a rigid piston.)
 """
 
 from .boundary import BoundaryCondition, tank_conditions

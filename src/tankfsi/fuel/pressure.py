@@ -61,10 +61,19 @@ class PressureSolver:
         """The full Poisson matrix of Eq. (A9) (all nodes, no boundary conditions)."""
         return self.pattern.matrix(self.data)
 
+    @property
+    def reduced_H(self) -> sp.csr_matrix:
+        """H restricted to the unknown pressures `free` (the Dirichlet nodes removed)."""
+        return self.reduced.matrix(self.data)
+
+    def reduced_rhs(self, rhs: np.ndarray, p_dirichlet: np.ndarray) -> np.ndarray:
+        """rhs[free] - H[free, dirichlet] p_dirichlet: the right-hand side for `reduced_H`."""
+        b = rhs - self.H @ p_dirichlet if np.any(p_dirichlet) else rhs
+        return b[self.free]
+
     def solve(self, rhs: np.ndarray, p_dirichlet: np.ndarray) -> tuple[np.ndarray, SolveInfo]:
         """p with p = p_dirichlet on the Dirichlet nodes and H p = rhs on the others."""
-        b = rhs - self.H @ p_dirichlet if np.any(p_dirichlet) else rhs
-        b = b[self.free]
+        b = self.reduced_rhs(rhs, p_dirichlet)
         A = self._A
         A.data[:] = self.data[self.reduced.gather]
         drift = np.inf if self._stale else _relative_drift(A.data, self._lu_data)
