@@ -78,3 +78,30 @@ def test_piston_no_checkerboard_at_small_dt():
         solver.step(dt)
     p_ref = expected_pressure(case, solver, solver.state.t - dt / 2)
     assert np.abs(solver.state.p - p_ref).max() / p_ref.max() < 5e-3
+
+
+def test_oscillating_bottom_pressure():
+    """`oscillating_wall`: the bottom oscillates with displacement A sin(wt) (A = 0.02 mm,
+    w = 2 pi 200 rad/s, so a_p = -A w^2 sin(wt) reaches 32 m/s^2); the fuel starts moving with
+    the bottom (v = A w e_z). Same reference rho_F (a_p + a_f) H_F at the bottom, same
+    tolerance (0.5%)."""
+    from tankfsi.fuel import FuelState, oscillating_wall
+
+    case = Case()
+    amplitude, omega = 2e-5, 2 * np.pi * 200.0
+    mesh = fuel_mesh(case.geometry(), 0.03, case.numerics.edge_grading)
+    motion = PrescribedMotion(mesh.points, lambda X, t: np.column_stack(
+        [np.zeros(len(X)), np.full(len(X), amplitude * np.sin(omega * t))]))
+    solver = FuelSolver(mesh, case.fuel, tank_conditions(mesh, wall_slip=True),
+                        oscillating_wall(mesh, ["bottom"], [0.0, amplitude], omega),
+                        uniform_body_force(lambda t: body_force(case.load, t)), motion)
+    bottom, dt = mesh.boundary_nodes("bottom"), 1e-5
+    v = lambda t: np.tile([0.0, amplitude * omega * np.cos(omega * t)], (len(mesh.points), 1))
+    solver.state = FuelState(0.0, mesh.points.copy(), v(0.0), v(-dt), np.zeros(len(mesh.points)))
+    for n in range(250):  # half a period
+        solver.step(dt)
+        if n % 25 == 24:
+            t_mid = solver.state.t - dt / 2
+            a = -amplitude * omega**2 * np.sin(omega * t_mid) + case.load.acceleration
+            p_ref = case.fuel.density * a * case.fuel.fill_height
+            assert np.abs(solver.state.p[bottom] / p_ref - 1).max() < 5e-3
