@@ -75,6 +75,7 @@ def test_no_convergence_is_a_clean_error(tmp_path, cases_dir):
     assert "no convergence" in result.output and "Traceback" not in result.output
 
 
-def test_wet_modes_not_available(tmp_path, cases_dir):
+def test_modes_without_a_kind_is_an_input_error(tmp_path, cases_dir):
+    """`modes` needs --dry and/or --wet (wet modes: tests/test_wet_modes.py)."""
     result = _invoke("modes", cases_dir / "paper" / "no_baffle.toml", "-o", tmp_path / "x")
-    assert result.exit_code == 3 and "--dry" in result.output
+    assert result.exit_code == 2 and "--dry" in result.output

@@ -19,8 +19,9 @@ K phi = omega^2 (M + M_A) phi are the small-amplitude, high-frequency limit of t
 H is the Galerkin Poisson matrix int (1/rho_F) grad Psi^T grad Psi dV of Eq. (A9) without the
 time-step-dependent pressure-gradient projection term (tau/dt) S of the solver's time stepping
 (decision D50). (B T)_f has a few hundred nonzero columns (the wetted normal displacements), so
-M_A is formed exactly by one sparse LU of H_ff and one solve per wetted column; it is dense on
-the wetted equations and zero elsewhere.
+M_A is formed exactly from one sparse LU of H_ff: one solve per wetted pressure node gives
+H_ff^{-1} on the wall nodes W, and M_A = (B T)_W^T (H_ff^{-1})_WW (B T)_W (B T vanishes off
+the wall). M_A is dense on the wetted equations and zero elsewhere.
 """
 
 from __future__ import annotations
@@ -31,9 +32,10 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..fuel import FuelSolver, RigidTank, StaticMesh, tank_conditions, uniform_body_force
+from ..case import Case
+from ..fuel import FuelSolver, StaticMesh, solver_for_case
 from ..fuel.operators import H_element_matrices
-from ..mesh.core import FuelMesh
+from ..mesh.core import FuelMesh, ShellMesh
 from .interface import WettedInterface
 
 
@@ -53,13 +55,17 @@ class AddedMass:
         """M_A = (B T)_f^T H_ff^{-1} (B T)_f from the full Poisson matrix H (all fuel nodes),
         B T (fuel nodes x structure equations) and the non-Dirichlet nodes `free`."""
         BT_f = sp.csc_matrix(BT)[free]
-        wetted = np.flatnonzero(np.diff(BT_f.indptr))
+        wetted = np.flatnonzero(np.diff(BT_f.indptr))  # structure equations on the wall
+        wall = np.flatnonzero(np.diff(BT_f.tocsr().indptr))  # pressure nodes on the wall
         lu = spla.splu(sp.csc_matrix(H)[free][:, free].tocsc(), permc_spec="MMD_AT_PLUS_A")
-        block = BT_f[:, wetted]
-        dense = block.T @ lu.solve(block.toarray())  # (B T)_w^T H_ff^{-1} (B T)_w
+        unit = np.zeros((len(free), len(wall)))
+        unit[wall, np.arange(len(wall))] = 1.0
+        H_inv_ww = lu.solve(unit)[wall]  # (H_ff^{-1}) on the wall nodes: one solve per node
+        block = BT_f[wall][:, wetted].toarray()
+        dense = block.T @ H_inv_ww @ block
         rows, cols = np.meshgrid(wetted, wetted, indexing="ij")
         n = BT.shape[1]
-        matrix = sp.csr_matrix((np.asarray(dense).ravel(), (rows.ravel(), cols.ravel())),
+        matrix = sp.csr_matrix((dense.ravel(), (rows.ravel(), cols.ravel())),
                                shape=(n, n))
         return cls(matrix, wetted, BT_f, np.asarray(free), BT.shape[0], lu)
 
@@ -90,16 +96,15 @@ def fuel_added_mass(fuel: FuelSolver, interface: WettedInterface) -> AddedMass:
     return AddedMass.from_operators(H, BT, fuel.pressure_solver.free)
 
 
-def resting_fuel(mesh: FuelMesh, fuel_properties) -> FuelSolver:
-    """The tank's fuel solver at rest on its undeformed mesh: the tank conditions (walls and
-    baffle faces wetted, p = 0 on the free surface), no wall motion, no body force."""
-    zero = np.zeros(mesh.dim)
-    return FuelSolver(mesh, fuel_properties, tank_conditions(mesh), RigidTank(mesh),
-                      uniform_body_force(lambda t: zero), StaticMesh())
+def resting_fuel(case: Case, mesh: FuelMesh) -> FuelSolver:
+    """The case's fuel solver (`fuel.solver_for_case`: tank conditions with the walls and both
+    baffle faces wetted, p = 0 on the free surface) at rest on the fixed mesh `mesh`."""
+    return solver_for_case(case, mesh, motion=StaticMesh())
 
 
-def tank_added_mass(fuel_mesh: FuelMesh, shell_mesh, equation: np.ndarray,
-                    fuel_properties) -> AddedMass:
-    """M_A of the case's fuel on the tank shell with DOF -> equation map `equation`."""
+def tank_added_mass(case: Case, fuel_mesh: FuelMesh, shell_mesh: ShellMesh,
+                    equation: np.ndarray) -> AddedMass:
+    """M_A of the case's fuel, on its undeformed mesh, on the tank shell whose DOF -> equation
+    map is `equation`."""
     interface = WettedInterface.shell(fuel_mesh, shell_mesh, equation)
-    return fuel_added_mass(resting_fuel(fuel_mesh, fuel_properties), interface)
+    return fuel_added_mass(resting_fuel(case, fuel_mesh), interface)

@@ -1,0 +1,195 @@
+"""Natural modes of the tank shell, dry and fuel-loaded ('wet'), about the undeformed state or
+about the nonlinear static state under the boost ('prestressed'):
+
+    dry:  K_T(u) phi = omega^2 M phi
+    wet:  K_T(u) phi = omega^2 (M + M_A) phi        (M_A: `coupling.added_mass`)
+
+K_T(u) is the shell tangent at u (geometric stiffness of the prestress included) minus the
+stiffness of the follower fuel pressure (`shells.natural_modes`). Each mode gets a summary:
+where its kinetic energy sits (shell parts, and the fuel's share phi^T M_A phi), the axial
+amplitude of the bottom centre, and how much the boost excites it (its share of the static
+compliance of the boost load; for a step load every mode is amplified alike, so this share
+says which modes the 10 g step drives).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .coupling.added_mass import AddedMass
+from .shells import Modes, ShellLoad, ShellStructure, natural_modes
+from .shells.structure import U_Z
+
+
+class FuelLoadedShell:
+    """The shell with the fuel's added mass in its mass matrix, M + M_A; everything else is the
+    shell's own (so `natural_modes` solves the wet eigenproblem unchanged)."""
+
+    def __init__(self, structure: ShellStructure, added_mass: sp.spmatrix):
+        self.structure = structure
+        self.added_mass = added_mass
+
+    def mass(self) -> sp.csr_matrix:
+        return (self.structure.mass() + self.added_mass).tocsr()
+
+    def __getattr__(self, name):
+        return getattr(self.structure, name)
+
+
+@dataclass(frozen=True)
+class ModeSummary:
+    frequency_hz: float
+    dominant_part: str  # part with the largest share of the modal kinetic energy ('a+b': tie)
+    energy_shares: dict[str, float]  # per shell part, incl. the fuel the part carries
+    fuel_energy_share: float  # phi^T M_A phi / phi^T (M + M_A) phi
+    bottom_centre_uz: float  # axial amplitude at the bottom centre (max |translation| = 1)
+    boost_compliance_share: float  # (phi^T F)^2 / (omega^2 m) / (F^T K^-1 F)
+    bottom_centre_static_share: float  # this mode's part of the static bottom-centre u_z
+
+
+@dataclass
+class ModeSet:
+    kind: str  # 'dry' | 'wet'
+    state: str  # 'undeformed' | 'prestressed'
+    modes: Modes
+    summaries: list[ModeSummary]
+    added_mass: AddedMass | None = None
+
+    @property
+    def frequencies(self) -> np.ndarray:
+        return self.modes.frequencies
+
+    def to_json(self) -> dict:
+        return {"kind": self.kind, "state": self.state,
+                "frequencies_hz": self.frequencies.tolist(),
+                "modes": [asdict(s) for s in self.summaries]}
+
+
+def mode_set(structure: ShellStructure, count: int, boost: ShellLoad,
+             u: np.ndarray | None = None, added_mass: AddedMass | None = None) -> ModeSet:
+    """The `count` lowest modes, dry or (with `added_mass`) wet, about the undeformed state
+    (u None) or about the static state u under the boost load `boost` (hydrostatic fuel
+    pressure + self-weight), whose follower stiffness then enters K_T. `boost` is also the
+    load of the participation shares."""
+    load = None if u is None else boost
+    u = structure.zeros() if u is None else u
+    target = structure if added_mass is None else FuelLoadedShell(structure, added_mass.matrix)
+    modes = natural_modes(target, count, u, load)
+    M_A = None if added_mass is None else added_mass.matrix
+    summaries = summarise(structure, modes, state_tangent(structure, u, load),
+                          structure.dofs.restrict(boost.force(structure, u)), M_A)
+    return ModeSet("dry" if added_mass is None else "wet",
+                   "undeformed" if load is None else "prestressed", modes, summaries, added_mass)
+
+
+def state_tangent(structure: ShellStructure, u: np.ndarray, load: ShellLoad | None
+                  ) -> sp.csr_matrix:
+    """K_T(u) - d f/du on the free equations (the operator of `natural_modes`)."""
+    K = structure.tangent(u)
+    data = None if load is None else load.stiffness_data(structure, u)
+    return K if data is None else K - structure.pattern.matrix(data)
+
+
+def summarise(structure: ShellStructure, modes: Modes, K: sp.spmatrix, F: np.ndarray,
+              M_A: sp.spmatrix | None) -> list[ModeSummary]:
+    """Energy shares, bottom-centre amplitude and boost participation of every mode."""
+    M = structure.mass()
+    M_eff = M if M_A is None else M + M_A
+    owner = _part_of_equation(structure)
+    centre = structure.dofs.equation[structure.node_dof(int(structure.mesh.supports["axis"][0]),
+                                                        U_Z)]
+    u_F = spla.spsolve(K.tocsc(), F)  # static response to the boost, linearised at the state
+    out = []
+    for f, shape in zip(modes.frequencies, modes.shapes):
+        phi = structure.dofs.restrict(shape)
+        inertia = phi * (M_eff @ phi)  # the modal kinetic energy, equation by equation
+        m = inertia.sum()
+        shares = {part: float(inertia[owner == k].sum() / m)
+                  for k, part in enumerate(structure.mesh.parts)}
+        fuel = 0.0 if M_A is None else float(phi @ (M_A @ phi) / m)
+        stiffness = (2 * np.pi * f) ** 2 * m
+        q = phi @ F / stiffness  # modal coordinate of the static boost response
+        out.append(ModeSummary(float(f), _dominant(shares), shares, fuel,
+                               float(phi[centre]), float(q * (phi @ F) / (F @ u_F)),
+                               float(q * phi[centre] / u_F[centre])))
+    return out
+
+
+def _dominant(shares: dict[str, float], tie: float = 0.8) -> str:
+    """The part with the largest energy share, or 'a+b' for parts within `tie` of it (e.g. two
+    baffles moving together)."""
+    top = max(shares.values())
+    return "+".join(part for part, share in shares.items() if share >= tie * top)
+
+
+def _part_of_equation(structure: ShellStructure) -> np.ndarray:
+    """Index (in mesh.parts order) of the part owning each free equation; a junction node
+    belongs to the first part listing it (the wall for a baffle root)."""
+    mesh, dofs = structure.mesh, structure.dofs
+    node_part = np.full(len(mesh.points), -1)
+    for k, name in enumerate(mesh.parts):
+        nodes = mesh.part_nodes(name) if len(mesh.part_elements(name)) else []
+        nodes = [n for n in nodes if node_part[n] < 0]
+        node_part[nodes] = k
+    dof_part = np.repeat(node_part, dofs.dofs_per_node)
+    return dof_part[dofs.free]
+
+
+# ----------------------------------------------------------------------------------------------
+# Figure
+
+
+def plot_mode_shapes(mode_set: ModeSet, structure: ShellStructure, fuel_mesh, path: Path,
+                     count: int = 4, title: str = "") -> Path:
+    """The first `count` mode shapes on the tank meridian (mirrored about the axis), deformed
+    by 6% of the tank height at the largest translation; wet modes colour the fuel by the modal
+    pressure p = -H_ff^-1 (B T)_f phi (Pa per m/s^2 of wall acceleration, Eq. (A9))."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+    from matplotlib.tri import Triangulation
+
+    shapes = mode_set.modes.shapes[:count]
+    X = structure.mesh.points
+    height = float(np.ptp(X[:, 1]))
+    fig, axes = plt.subplots(1, len(shapes), figsize=(3.2 * len(shapes), 5.6), squeeze=False)
+    for ax, shape, s in zip(axes[0], shapes, mode_set.summaries):
+        if mode_set.added_mass is not None and s.fuel_energy_share > 1e-9:  # else: dry part
+            p = mode_set.added_mass.pressure(structure.dofs.restrict(shape))
+            _draw_pressure(ax, fuel_mesh, p, Triangulation, fig)
+        deformed = X + 0.06 * height * shape.reshape(-1, 3)[:, :2]
+        for sign in (1, -1):
+            for xy, style in ((X, dict(colors="0.7", linewidths=0.8)),
+                              (deformed, dict(colors="#b03a2e", linewidths=1.6))):
+                seg = xy[structure.mesh.elements].copy()
+                seg[..., 0] *= sign
+                ax.add_collection(LineCollection(seg, **style))
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_title(f"{s.frequency_hz:.2f} Hz\n{s.dominant_part}"
+                     + (f", fuel {100 * s.fuel_energy_share:.0f}% KE"
+                        if mode_set.kind == "wet" else ""), fontsize=9)
+        ax.set_xlabel("r (m)")
+    axes[0, 0].set_ylabel("z (m)")
+    fig.suptitle(title or f"{mode_set.kind} modes, {mode_set.state} state")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _draw_pressure(ax, fuel_mesh, p, Triangulation, fig) -> None:
+    cells = fuel_mesh.cells
+    triangles = np.concatenate([cells[:, [0, 1, 2]], cells[:, [0, 2, 3]]])
+    limit = float(np.abs(p).max()) or 1.0
+    for sign in (1, -1):
+        tri = Triangulation(sign * fuel_mesh.points[:, 0], fuel_mesh.points[:, 1], triangles)
+        image = ax.tripcolor(tri, p, shading="gouraud", cmap="RdBu_r", vmin=-limit, vmax=limit)
+    fig.colorbar(image, ax=ax, shrink=0.6, label="modal pressure (Pa per m/s^2)")
