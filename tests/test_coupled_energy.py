@@ -1,0 +1,83 @@
+"""Energy balance of the coupled tank (issue 5, `tankfsi.energy`):
+
+    W_g(t) = K_F + K_S + U_S + D     (work of the frame acceleration = kinetic energy of fuel
+                                      and shell + strain energy + viscous dissipation)
+
+References and tolerances (measured values in brackets, docs/validation.md):
+- elastic piston (rigid disc on a spring under a plug-flow fuel column, slip walls): the
+  semi-implicit step is the trapezoidal rule of a linear system (decision D41), so the balance
+  holds to round-off: 1e-9 of the peak work over 60 ms [5e-14];
+- the tank without baffle on the quick mesh (element_size 0.025 m), nonlinear shells, no-slip
+  fuel, 60 ms (two cycles of the plate response): within 3% of the peak work [1.8%, a slow
+  loss from the explicit convective terms of the C-fractional step; viscous dissipation is
+  only 1.6e-5 of the budget];
+- the shipped quick case (one baffle), 30 ms: the scheme never creates energy (stored <= work
+  + 0.5% of the peak work) [it loses 12% of the peak work: the flow separating at the baffle
+  edge is damped numerically on this coarse mesh, see docs/validation.md].
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from tankfsi.case import case_from_dict, load_case
+from tankfsi.energy import EnergyBalance
+from tankfsi.load import body_force
+from tankfsi.timeloop import build_model, run_steps
+
+RHO, R, HF = 815.0, 0.2, 0.9
+M_F = RHO * math.pi * R**2 * HF
+
+
+def energy_history(case) -> dict[str, np.ndarray]:
+    model = build_model(case)
+    balance = EnergyBalance()
+
+    def update(_info=None):
+        balance.update(model, body_force(case.load, model.fuel.state.t))
+
+    update()
+    run_steps(model, case.numerics.end_time, [], update)
+    return {k: np.array([row[k] for row in balance.history]) for k in balance.history[0]}
+
+
+def test_piston_conserves_energy():
+    mass = 20.0
+    k = (2 * math.pi * 50.0) ** 2 * (mass + M_F)
+    case = case_from_dict({
+        "piston": {"mass": mass, "stiffness": k},
+        "numerics": {"structure_model": "elastic_piston", "coupling": "semi-implicit",
+                     "wall_slip": True, "element_size": 0.05, "edge_grading": 1.0,
+                     "time_step": "fixed", "dt": 1e-4, "end_time": 0.06},
+        "output": {"snapshot_interval": 0.0}})
+    e = energy_history(case)
+    assert e["work"].max() > 20.0  # ~ (m + m_F) a^2 / k: the run does something
+    assert np.abs(e["stored"] - e["work"]).max() <= 1e-9 * e["work"].max()
+
+
+@pytest.fixture(scope="module")
+def quick_case():
+    from conftest import CASES
+
+    return CASES / "quick.toml"
+
+
+def test_tank_energy_balance_without_baffle(quick_case):
+    case = load_case(quick_case, ["baffles.count=0", "numerics.end_time=0.06",
+                                  "output.snapshot_interval=0.0"])
+    e = energy_history(case)
+    peak = e["work"].max()
+    assert peak > 20.0  # J; the plate deflects ~7 mm under the 10 g column
+    assert np.abs(e["stored"] - e["work"]).max() <= 0.03 * peak
+    assert 0 < e["dissipation"][-1] < 1e-3 * peak  # no-slip viscous dissipation is tiny
+    # W_g includes the free-surface motion: its fuel part equals the potential-energy decrease
+    # computed from the mesh geometry (the structure's share is g . M u, small).
+    fuel_drop = e["potential_fuel"][0] - e["potential_fuel"]
+    assert np.abs(fuel_drop - e["work"]).max() <= 0.02 * peak
+
+
+def test_baffled_tank_never_creates_energy(quick_case):
+    case = load_case(quick_case, ["numerics.end_time=0.03", "output.snapshot_interval=0.0"])
+    e = energy_history(case)
+    assert (e["stored"] - e["work"]).max() <= 5e-3 * e["work"].max()
