@@ -19,9 +19,8 @@ K phi = omega^2 (M + M_A) phi are the small-amplitude, high-frequency limit of t
 H is the Galerkin Poisson matrix int (1/rho_F) grad Psi^T grad Psi dV of Eq. (A9) without the
 time-step-dependent pressure-gradient projection term (tau/dt) S of the solver's time stepping
 (decision D50). (B T)_f has a few hundred nonzero columns (the wetted normal displacements), so
-M_A is formed exactly from one sparse LU of H_ff: one solve per wetted pressure node gives
-H_ff^{-1} on the wall nodes W, and M_A = (B T)_W^T (H_ff^{-1})_WW (B T)_W (B T vanishes off
-the wall). M_A is dense on the wetted equations and zero elsewhere.
+M_A is formed exactly by one sparse LU of H_ff and one solve per wetted column; it is dense on
+the wetted equations and zero elsewhere.
 """
 
 from __future__ import annotations
@@ -56,13 +55,11 @@ class AddedMass:
         B T (fuel nodes x structure equations) and the non-Dirichlet nodes `free`."""
         BT_f = sp.csc_matrix(BT)[free]
         wetted = np.flatnonzero(np.diff(BT_f.indptr))  # structure equations on the wall
-        wall = np.flatnonzero(np.diff(BT_f.tocsr().indptr))  # pressure nodes on the wall
         lu = spla.splu(sp.csc_matrix(H)[free][:, free].tocsc(), permc_spec="MMD_AT_PLUS_A")
-        unit = np.zeros((len(free), len(wall)))
-        unit[wall, np.arange(len(wall))] = 1.0
-        H_inv_ww = lu.solve(unit)[wall]  # (H_ff^{-1}) on the wall nodes: one solve per node
-        block = BT_f[wall][:, wetted].toarray()
-        dense = block.T @ H_inv_ww @ block
+        block = BT_f[:, wetted].toarray()
+        # one solve per column: SuperLU's multi-column solve is ~20x slower here (measured)
+        solved = np.column_stack([lu.solve(column) for column in block.T])
+        dense = block.T @ solved  # (B T)_w^T H_ff^{-1} (B T)_w
         rows, cols = np.meshgrid(wetted, wetted, indexing="ij")
         n = BT.shape[1]
         matrix = sp.csr_matrix((dense.ravel(), (rows.ravel(), cols.ravel())),
