@@ -30,7 +30,8 @@ from .coupling.interface import CoupledWall, WettedInterface
 from .coupling.partners import PistonPartner, ShellPartner
 from .coupling.schemes import (SCHEMES, CouplingDiverged, CouplingOptions,
                                consistent_initial_state)
-from .fuel import FuelSolver, TimeStepContext, min_edge_length, tank_conditions, time_step
+from .fuel import (FuelSolver, TimeStepContext, divergence_time, min_edge_length,
+                   tank_conditions, time_step)
 from .fuel import uniform_body_force
 from .fuel.initial import perturbed_points
 from .load import body_force
@@ -72,6 +73,7 @@ def build_model(case: Case) -> Model:
               if case.initial.surface_amplitude else None)
     fuel = FuelSolver(fuel_mesh, case.fuel, tank_conditions(fuel_mesh, slip), wall,
                       uniform_body_force(g_at), ale, points=points,
+                      divergence_time=_divergence_time(case, fuel_mesh),
                       contact_line=case.numerics.contact_line)
     if case.numerics.structure_model == "elastic_piston":
         structure = None
@@ -88,6 +90,16 @@ def build_model(case: Case) -> Model:
                   structure)
     initialize(model)
     return model
+
+
+def _divergence_time(case: Case, mesh) -> float:
+    """tau_D of decision D23 for acoustic steps (the 'paper' rule); 0 = the paper's 1/dt."""
+    if case.numerics.time_step != "paper":
+        return 0.0
+    g = float(np.linalg.norm(body_force(case.load, 0.0, dim=2)))
+    ctx = TimeStepContext(min_edge_length(mesh.points, mesh.cells), 0.0, g, mesh.dim,
+                          case.fuel, case.numerics)
+    return divergence_time(ctx)
 
 
 def initialize(model: Model) -> None:

@@ -57,7 +57,9 @@ class ShellPartner:
         return M @ self.dofs.restrict(self.state.a) - f
 
     def start(self) -> np.ndarray:
-        return self.dofs.restrict(self.state.u)
+        """Predictor of u^{n+1}: constant acceleration over the step."""
+        s, dt = self.state, self.integrator.dt
+        return self.dofs.restrict(s.u + dt * s.v + 0.5 * dt**2 * s.a)
 
     def velocity(self) -> np.ndarray:
         return self.dofs.restrict(self.state.v)
@@ -127,7 +129,8 @@ class PistonPartner:
         return M @ self.state.a - f
 
     def start(self) -> np.ndarray:
-        return self.state.u.copy()
+        s, dt = self.state, self.dt
+        return s.u + dt * s.v + 0.5 * dt**2 * s.a
 
     def velocity(self) -> np.ndarray:
         return self.state.v.copy()

@@ -66,6 +66,8 @@ class CouplingOptions:
     max_iterations: int = 25
     refresh_after: int = 8  # iterations with an old LU before it is refreshed
     slow_contraction: float = 0.7  # refresh the LU when an iteration reduces the error less
+    # (an LU of the block Jacobian costs more than ~10 iterations with an old one: measured
+    # on the no-baffle case, 200 steps: 3.95 s CPU reusing, 4.95 s refreshing after 4)
 
 
 class _Scheme:
