@@ -30,10 +30,8 @@ from .coupling.interface import CoupledWall, WettedInterface
 from .coupling.partners import PistonPartner, ShellPartner
 from .coupling.schemes import (SCHEMES, CouplingDiverged, CouplingOptions,
                                consistent_initial_state)
-from .fuel import (FuelSolver, TimeStepContext, divergence_time, min_edge_length,
-                   tank_conditions, time_step)
-from .fuel import uniform_body_force
-from .fuel.initial import perturbed_points
+from .fuel import FuelSolver, TimeStepContext, min_edge_length, time_step
+from .fuel.setup import initial_mesh, solver_for_case
 from .load import body_force
 from .mesh import tank_meshes
 from .runfolder import RunFolder
@@ -61,20 +59,12 @@ class Model:
 
 def build_model(case: Case) -> Model:
     """Meshes, fuel solver with ALE motion, structure partner, interface and coupling scheme."""
-    geo = case.geometry()
-    fuel_mesh, shell_mesh = tank_meshes(case)
+    flat_mesh, shell_mesh = tank_meshes(case)
+    fuel_mesh = initial_mesh(case, flat_mesh)  # with the initial free surface of the case
     g_at = lambda t: body_force(case.load, t, dim=2)  # noqa: E731  (tank-frame body force)
     wall = CoupledWall(len(fuel_mesh.points), fuel_mesh.dim)
-    sound_speed = math.sqrt(case.fuel.bulk_modulus / case.fuel.density)
-    slip = case.numerics.wall_slip
-    ale = ALEMotion(fuel_mesh, case.numerics, wall_slip=slip, sound_speed=sound_speed)
-    points = (perturbed_points(fuel_mesh, geo, case.initial.surface_amplitude,
-                               case.initial.surface_mode)
-              if case.initial.surface_amplitude else None)
-    fuel = FuelSolver(fuel_mesh, case.fuel, tank_conditions(fuel_mesh, slip), wall,
-                      uniform_body_force(g_at), ale, points=points,
-                      divergence_time=_divergence_time(case, fuel_mesh),
-                      contact_line=case.numerics.contact_line)
+    fuel = solver_for_case(case, fuel_mesh, wall=wall)
+    ale = fuel.motion
     if case.numerics.structure_model == "elastic_piston":
         structure = None
         partner = PistonPartner(case.piston.mass, case.piston.stiffness, g_at)
@@ -90,16 +80,6 @@ def build_model(case: Case) -> Model:
                   structure)
     initialize(model)
     return model
-
-
-def _divergence_time(case: Case, mesh) -> float:
-    """tau_D of decision D23 for acoustic steps (the 'paper' rule); 0 = the paper's 1/dt."""
-    if case.numerics.time_step != "paper":
-        return 0.0
-    g = float(np.linalg.norm(body_force(case.load, 0.0, dim=2)))
-    ctx = TimeStepContext(min_edge_length(mesh.points, mesh.cells), 0.0, g, mesh.dim,
-                          case.fuel, case.numerics)
-    return divergence_time(ctx)
 
 
 def initialize(model: Model) -> None:

@@ -4,6 +4,7 @@ load section, the ALE mesh motion, the initial free surface and tau_D (decision 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from ..case import Case
 from ..load import body_force
@@ -31,14 +32,20 @@ def time_step_context(case: Case, mesh: FuelMesh, max_speed: float = 0.0) -> Tim
 
 
 def solver_for_case(case: Case, mesh: FuelMesh, wall: WallMotion | None = None,
-                    motion: MeshMotion | None = None, wall_slip: bool = False) -> FuelSolver:
+                    motion: MeshMotion | None = None, wall_slip: bool | None = None,
+                    contact_line: str | None = None) -> FuelSolver:
     """`mesh` must already carry the initial surface (`initial_mesh`); default wall: rigid
-    tank; default motion: `tankfsi.ale.ALEMotion` (Section 3.2)."""
+    tank; default motion: `tankfsi.ale.ALEMotion` (Section 3.2) with the case's sound speed;
+    wall_slip and contact_line default to the case's `numerics`."""
+    n = case.numerics
+    wall_slip = n.wall_slip if wall_slip is None else wall_slip
     if motion is None:
         from ..ale import ALEMotion
 
-        motion = ALEMotion(mesh, case.numerics, wall_slip=wall_slip)
+        sound_speed = math.sqrt(case.fuel.bulk_modulus / case.fuel.density)
+        motion = ALEMotion(mesh, n, wall_slip=wall_slip, sound_speed=sound_speed)
     return FuelSolver(mesh, case.fuel, tank_conditions(mesh, wall_slip),
                       wall if wall is not None else RigidTank(mesh),
                       uniform_body_force(lambda t: body_force(case.load, t)), motion,
-                      divergence_time=divergence_time(time_step_context(case, mesh)))
+                      divergence_time=divergence_time(time_step_context(case, mesh)),
+                      contact_line=contact_line or n.contact_line)
