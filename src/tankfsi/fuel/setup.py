@@ -31,6 +31,16 @@ def time_step_context(case: Case, mesh: FuelMesh, max_speed: float = 0.0) -> Tim
                            case.fuel, case.numerics)
 
 
+def _divergence_time(case: Case, mesh: FuelMesh) -> float:
+    """tau_D (D23) for the acoustic steps of the 'paper' rule; 0 (the paper's 1/dt) for the
+    'adaptive' and 'fixed' rules, whose steps are not far below tau_D. Measured on the coarse
+    quick case (dt = 1e-4 s, tau_D = 6e-4 s): removing the divergence over tau_D instead of dt
+    changed the bottom pressure at 20 ms by 20% and the peak deflection by 1.6%."""
+    if case.numerics.time_step != "paper":
+        return 0.0
+    return divergence_time(time_step_context(case, mesh))
+
+
 def solver_for_case(case: Case, mesh: FuelMesh, wall: WallMotion | None = None,
                     motion: MeshMotion | None = None, wall_slip: bool | None = None,
                     contact_line: str | None = None) -> FuelSolver:
@@ -47,5 +57,5 @@ def solver_for_case(case: Case, mesh: FuelMesh, wall: WallMotion | None = None,
     return FuelSolver(mesh, case.fuel, tank_conditions(mesh, wall_slip),
                       wall if wall is not None else RigidTank(mesh),
                       uniform_body_force(lambda t: body_force(case.load, t)), motion,
-                      divergence_time=divergence_time(time_step_context(case, mesh)),
+                      divergence_time=_divergence_time(case, mesh),
                       contact_line=contact_line or n.contact_line)
