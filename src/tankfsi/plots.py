@@ -78,3 +78,117 @@ def time_history_figures(history: History, out_dir: Path, label: str = "") -> li
         paths.append(plot_histories(runs, edge + stress, out_dir / "baffle_history.png",
                                     "baffles (cf. the paper's Figure 12)"))
     return paths
+
+
+# ----------------------------------------------------------------------------------------------
+# Distributions at chosen times (the paper's Figures 8, 9 and 13) and flow profiles (10, 11).
+# The recorder (`tankfsi.recorder.FigureData`) picks the times and passes plain arrays in SI
+# units; the figures show mm, MPa and kPa.
+
+
+def _curve_panel(ax, x: np.ndarray, curves: list[tuple[str, np.ndarray]], xlabel: str,
+                 column: str, title: str) -> None:
+    label, scale = _display(column)
+    order = np.argsort(x)
+    for name, y in curves:
+        ax.plot(np.asarray(x)[order], np.asarray(y)[order] * scale, lw=1.4, label=name)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(label)
+    ax.set_title(title, fontsize=9, loc="left")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+def _save(fig, path: Path, title: str) -> Path:
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _time_label(kind: str, t: float) -> str:
+    return f"{kind} at t = {t * 1e3:.2f} ms"
+
+
+def bottom_wall_figure(bottom_r: np.ndarray, wall_z: np.ndarray,
+                       states: list[tuple[str, float, np.ndarray, np.ndarray]], column: str,
+                       path: Path, title: str = "") -> Path:
+    """Two panels: a quantity along the bottom plate (vs r) and along the wall near the
+    bottom (vs z), one curve per state (label, t, bottom values, wall values). Figure 8 with
+    column '..._effective_stress_Pa', Figure 9 with '..._pressure_Pa'."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
+    _curve_panel(a, bottom_r, [(_time_label(k, t), yb) for k, t, yb, _ in states], "r (m)",
+                 column, "bottom plate")
+    _curve_panel(b, wall_z, [(_time_label(k, t), yw) for k, t, _, yw in states], "z (m)",
+                 column, "wall near the bottom")
+    return _save(fig, path, title)
+
+
+def baffle_stress_figure(baffles: list[tuple[int, float, np.ndarray, np.ndarray]], path: Path,
+                         title: str = "") -> Path:
+    """Figure 13: effective stress along each baffle (k, t of its peak, r, nodal stress)."""
+    fig, ax = plt.subplots(figsize=(6.5, 3.8))
+    for k, t, r, vm in baffles:
+        order = np.argsort(r)
+        ax.plot(r[order], vm[order] * 1e-6, lw=1.4, marker=".", ms=3,
+                label=f"baffle {k}, peak at t = {t * 1e3:.2f} ms")
+    ax.set_xlabel("r (m)")
+    ax.set_ylabel("effective stress (MPa)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path, title)
+
+
+def _grid_velocity(points: np.ndarray, cells: np.ndarray, v: np.ndarray, radius: float,
+                   height: float, n_r: int):
+    """Fuel velocity interpolated (linear on the quads split in two triangles) to a regular
+    grid of the half meridian; NaN outside the fuel."""
+    import matplotlib.tri as mtri
+
+    # the two wetted faces of a baffle are distinct nodes at one position: merge them (same
+    # wall velocity) so that the triangulation is valid
+    key = np.round(points / radius, 9)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    triangles = inverse.ravel()[np.vstack([cells[:, [0, 1, 2]], cells[:, [0, 2, 3]]])]
+    points, v = points[first], v[first]
+    tri = mtri.Triangulation(points[:, 0], points[:, 1], triangles)
+    n_z = max(2, int(round(n_r * height / radius)))
+    r, z = np.meshgrid(np.linspace(0.5 * radius / n_r, radius * (1 - 0.5 / n_r), n_r),
+                       np.linspace(0.5 * height / n_z, height * (1 - 0.5 / n_z), n_z))
+    comps = [mtri.LinearTriInterpolator(tri, v[:, c])(r, z).filled(np.nan) for c in range(2)]
+    return r, z, comps[0], comps[1]
+
+
+def flow_stages_figure(stages: list[tuple[float, np.ndarray, np.ndarray]], cells: np.ndarray,
+                       shell: list[np.ndarray], radius: float, height: float, path: Path,
+                       title: str = "", n_r: int = 9) -> Path:
+    """Figures 10/11: velocity vectors in the meridian, mirrored about the axis, one panel per
+    stage (t, fuel node positions, fuel velocity), with the deformed shell segments of each
+    stage (`shell[i]`: (n_elements, 2, 2) coordinates; baffles and walls) drawn. One arrow
+    scale and colour scale for all panels (the flow slows down with time)."""
+    grids = [_grid_velocity(x, cells, v, radius, height, n_r) for _, x, v in stages]
+    speed_max = max([float(np.nanmax(np.hypot(vr, vz))) for _, _, vr, vz in grids] + [1e-12])
+    fig, axes = plt.subplots(1, len(stages), figsize=(2.3 * len(stages) + 1.2, 5.6),
+                             squeeze=False, sharey=True)
+    norm = matplotlib.colors.Normalize(0.0, speed_max)
+    for ax, (t, _, _), (r, z, vr, vz), segments in zip(axes[0], stages, grids, shell):
+        for sign in (1.0, -1.0):  # the meridian and its mirror image: a full-tank section
+            ax.quiver(sign * r, z, sign * vr, vz, np.hypot(vr, vz), norm=norm, cmap="viridis",
+                      scale=speed_max * n_r, scale_units="width", width=0.012,
+                      pivot="middle")
+            for seg in segments:
+                ax.plot(sign * seg[:, 0], seg[:, 1], color="0.2", lw=1.6)
+        ax.set_aspect("equal")
+        ax.set_xlim(-1.08 * radius, 1.08 * radius)
+        ax.set_title(f"t = {t * 1e3:.1f} ms", fontsize=9)
+        ax.set_xlabel("r (m)")
+    axes[0, 0].set_ylabel("z (m)")
+    mappable = matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis")
+    fig.colorbar(mappable, ax=axes[0].tolist(), label="fuel speed (m/s)", shrink=0.8)
+    if title:
+        fig.suptitle(title)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -6,7 +6,9 @@
   shell in one mesh: `displacement` (fuel mesh / shell, warp by vector), `velocity`,
   `pressure` (fuel), `effective_stress` (shell surface von Mises);
 - `checkpoints/step_<n>.npz` every `checkpoint_every` steps (restart);
-- at the end (also after a divergence): `summary.json` and `plots/`.
+- at the end (also after a divergence): `summary.json` and `plots/`: the time histories
+  (Figures 7, 12) and, for shell runs, the distributions of `FigureData` (Figures 8, 9, 13)
+  and the flow profiles at five stages (Figures 10, 11).
 """
 
 from __future__ import annotations
@@ -23,9 +25,12 @@ from .mesh.io import write_meshes
 from .output.checkpoint import load_checkpoint, save_checkpoint
 from .output.history import HistoryWriter, read_history, truncate_history
 from .output.xdmf import XdmfSeries
-from .plots import time_history_figures
+from .plots import (baffle_stress_figure, bottom_wall_figure, flow_stages_figure,
+                    time_history_figures)
 from .probes import PistonProbes, TankProbes, surface_von_mises
 from .runfolder import RunFolder
+
+FLOW_STAGES = 5  # Figures 10 and 11
 
 
 def snapshot_times(case: Case) -> list[float]:
@@ -36,6 +41,134 @@ def snapshot_times(case: Case) -> list[float]:
         n = int(math.floor(end / o.snapshot_interval + 1e-9))
         times |= {k * o.snapshot_interval for k in range(n + 1)}
     return sorted(times)
+
+
+def _at(t: float, times) -> bool:
+    return any(abs(t - ts) <= 1e-9 * max(ts, 1e-3) for ts in times)
+
+
+class FigureData:
+    """What the distribution and flow figures need, captured as the run goes:
+
+    - per recorded step (cheap, a few hundred numbers): nodal surface von Mises on the bottom
+      plate, on the wall up to z = D/2 and on every baffle; the fuel pressure on the wetted
+      bottom and wall nodes (the state's p^{n-1/2}, plotted at the nodes' initial positions);
+    - at the five flow stages t = T k/5, k = 1..5 (T = end time, fixed up front and added to
+      the run's stop times so that the steps land on them): fuel node positions and velocity
+      and the deformed shell.
+    The figures' times are picked at the end: maximum bottom-centre stress, and the minimum
+    after its first peak (Figure 8, 9); the peak of each baffle's maximum stress (Figure 13).
+    The arrays go into the checkpoints, so a restarted run draws the same figures."""
+
+    def __init__(self, case: Case, model, probes):
+        shell, fuel, geo = model.shell_mesh, model.fuel_mesh, case.geometry()
+        self.structure, self.fuel_cells = model.structure, fuel.cells
+        self.radius = geo.radius
+        self.title = case.title
+        bottom = shell.part_nodes("bottom")
+        self.bottom = bottom[np.argsort(shell.points[bottom, 0])]  # [0] = bottom centre
+        wall = shell.part_nodes("wall")
+        wall = wall[shell.points[wall, 1] <= geo.radius]
+        self.wall = wall[np.argsort(shell.points[wall, 1])]
+        self.baffles = [(b.k, b.nodes) for b in probes.baffles]
+        self.stress_nodes = np.concatenate([self.bottom, self.wall]
+                                           + [n for _, n in self.baffles])
+        self.shell_points = shell.points
+        f_bottom, f_wall = fuel.boundary_nodes("bottom"), fuel.boundary_nodes("wall")
+        self.fuel_bottom = f_bottom[np.argsort(fuel.points[f_bottom, 0])]
+        self.fuel_wall = f_wall[np.argsort(fuel.points[f_wall, 1])]
+        self.fuel_points = fuel.points
+        end = case.numerics.end_time
+        self.flow_times = [end * k / FLOW_STAGES for k in range(1, FLOW_STAGES + 1)]
+        self.t, self.stress, self.pressure = [], [], []
+        self.flow: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def record(self, model, vm_nodal: np.ndarray) -> None:
+        st = model.fuel.state
+        self.t.append(st.t)
+        self.stress.append(vm_nodal[self.stress_nodes])
+        self.pressure.append(np.r_[st.p[self.fuel_bottom], st.p[self.fuel_wall]])
+
+    def after_step(self, model) -> None:
+        st = model.fuel.state
+        if _at(st.t, self.flow_times):
+            shell = self.structure.deformed_coordinates(model.partner.state.u)
+            self.flow.append((st.t, st.points.copy(), st.v.copy(), shell))
+
+    # -- checkpoints ----------------------------------------------------------------------------
+
+    def state(self) -> dict[str, np.ndarray]:
+        n = len(self.stress_nodes), len(self.fuel_bottom) + len(self.fuel_wall)
+        flow = list(zip(*self.flow)) if self.flow else [[], [], [], []]
+        shapes = [(0, *self.fuel_points.shape), (0, *self.fuel_points.shape),
+                  (0, len(self.structure.mesh.elements), 2, 2)]
+        return {"fig_t": np.asarray(self.t), "fig_stress": np.asarray(self.stress).reshape(-1, n[0]),
+                "fig_pressure": np.asarray(self.pressure).reshape(-1, n[1]),
+                "fig_flow_t": np.asarray(flow[0], float)} | {
+            key: (np.stack(values) if len(values) else np.zeros(shape))
+            for key, values, shape in zip(("fig_flow_points", "fig_flow_v", "fig_flow_shell"),
+                                          flow[1:], shapes)}
+
+    def restore(self, data: dict) -> None:
+        self.t = data["fig_t"].tolist()
+        self.stress, self.pressure = list(data["fig_stress"]), list(data["fig_pressure"])
+        self.flow = list(zip(data["fig_flow_t"].tolist(), data["fig_flow_points"],
+                             data["fig_flow_v"], data["fig_flow_shell"]))
+
+    # -- figures --------------------------------------------------------------------------------
+
+    def extreme_steps(self) -> list[tuple[str, int]]:
+        """('max', i) of the bottom-centre stress and ('min', j), j the minimum after the first
+        peak (prominence 5% of the range, as `metrics`), if the record goes past a peak."""
+        from scipy.signal import find_peaks
+
+        s = np.asarray(self.stress)[:, 0]
+        i_max = int(np.argmax(s))
+        peaks, _ = find_peaks(s, prominence=0.05 * float(np.ptp(s)))
+        first = int(peaks[0]) if len(peaks) else i_max
+        out = [("max", i_max)]
+        if first < len(s) - 1:
+            out.append(("min", first + 1 + int(np.argmin(s[first + 1:]))))
+        return out
+
+    def figures(self, out_dir: Path) -> list[Path]:
+        if len(self.t) < 3:
+            return []
+        stress, pressure = np.asarray(self.stress), np.asarray(self.pressure)
+        nb, nw, nf = len(self.bottom), len(self.wall), len(self.fuel_bottom)
+        picks = [(kind, self.t[i], i) for kind, i in self.extreme_steps()]
+        paths = [bottom_wall_figure(
+            self.shell_points[self.bottom, 0], self.shell_points[self.wall, 1],
+            [(k, t, stress[i, :nb], stress[i, nb:nb + nw]) for k, t, i in picks],
+            "effective_stress_Pa", out_dir / "stress_distribution.png",
+            "effective stress at max / min bottom-centre stress (cf. the paper's Figure 8)"),
+            bottom_wall_figure(
+            self.fuel_points[self.fuel_bottom, 0], self.fuel_points[self.fuel_wall, 1],
+            [(k, t, pressure[i, :nf], pressure[i, nf:]) for k, t, i in picks],
+            "pressure_Pa", out_dir / "pressure_distribution.png",
+            "fuel pressure on the wetted bottom and wall (cf. the paper's Figure 9)")]
+        if self.baffles:
+            paths.append(baffle_stress_figure(self._baffle_peaks(stress),
+                                              out_dir / "baffle_stress_distribution.png",
+                                              "baffles at their peak stress "
+                                              "(cf. the paper's Figure 13)"))
+        if self.flow:
+            paths.append(flow_stages_figure(
+                [(t, x, v) for t, x, v, _ in self.flow], self.fuel_cells,
+                [shell for *_, shell in self.flow], self.radius,
+                max(float(x[:, 1].max()) for _, x, _, _ in self.flow),
+                out_dir / "flow_profiles.png",
+                f"{self.title}: flow at {len(self.flow)} stages (cf. the paper's Figures 10, 11)"))
+        return paths
+
+    def _baffle_peaks(self, stress: np.ndarray):
+        out, start = [], len(self.bottom) + len(self.wall)
+        for k, nodes in self.baffles:
+            block = stress[:, start:start + len(nodes)]
+            i = int(np.argmax(block.max(axis=1)))
+            out.append((k, self.t[i], self.shell_points[nodes, 0], block[i]))
+            start += len(nodes)
+        return out
 
 
 class Recorder:
@@ -49,6 +182,8 @@ class Recorder:
         self.snapshots = snapshot_times(case)
         self.steps, self.dts, self.iterations, self.smoothing = 0, [], 0, 0
         self.ip_max = {"bottom": 0.0} | {f"baffle{b.k}": 0.0 for b in self.probes.baffles}
+        self.figure_data = (FigureData(case, model, self.probes) if model.structure is not None
+                            else None)
         if restart is None:
             folder.write_text("case.resolved.toml", resolved_toml(case))
             write_meshes(model.fuel_mesh, model.shell_mesh, folder.folder("mesh"))
@@ -68,6 +203,8 @@ class Recorder:
             "rec_iterations": self.iterations, "rec_smoothing": self.smoothing,
             "rec_ip_parts": np.array(list(self.ip_max)), "rec_ip_max": np.array(
                 list(self.ip_max.values()))}
+        if self.figure_data is not None:
+            state |= {f"rec_{k}": v for k, v in self.figure_data.state().items()}
         path = save_checkpoint(self.folder.file(f"checkpoints/step_{self.steps:07d}.npz"),
                                state)
         self.folder.log(f"checkpoint {path.name} at t = {self.model.fuel.state.t:.9g} s")
@@ -82,6 +219,9 @@ class Recorder:
         self.steps, self.dts = int(data["rec_steps"]), list(data["rec_dts"])
         self.iterations, self.smoothing = int(data["rec_iterations"]), int(data["rec_smoothing"])
         self.ip_max = dict(zip(data["rec_ip_parts"].tolist(), data["rec_ip_max"].tolist()))
+        if self.figure_data is not None:
+            self.figure_data.restore({k[len("rec_"):]: v for k, v in data.items()
+                                      if k.startswith("rec_fig_")})
         truncate_history(self.folder.file("history.csv"), t)
         self.history = HistoryWriter(self.folder.file("history.csv"), self.probes.columns,
                                      append=True)
@@ -91,7 +231,9 @@ class Recorder:
     # -- per step -------------------------------------------------------------------------------
 
     def stop_times(self) -> list[float]:
-        return self.snapshots
+        """Snapshot times and the flow stages of the figures: the steps land on them."""
+        flow = self.figure_data.flow_times if self.figure_data is not None else []
+        return sorted(set(self.snapshots) | set(flow))
 
     def after_step(self, info, progress=None) -> None:
         self.steps += 1
@@ -104,6 +246,8 @@ class Recorder:
                             f"m^3, min scaled Jacobian {info.min_scaled_jacobian:.3f}")
         if self.steps % self.case.output.history_every == 0:
             self._record()
+        if self.figure_data is not None:
+            self.figure_data.after_step(self.model)  # before a checkpoint: it holds the stages
         if self.checkpoint_every and self.steps % self.checkpoint_every == 0:
             self._checkpoint()
         if progress is not None:
@@ -112,13 +256,14 @@ class Recorder:
     def _record(self) -> None:
         self.history.write(self.probes.sample(self.model))
         if self.model.structure is not None:
-            self._track_integration_point_max()
-        t = self.model.fuel.state.t
-        if any(abs(t - ts) <= 1e-9 * max(ts, 1e-3) for ts in self.snapshots):
+            vm_nodal, vm_point = surface_von_mises(self.model.structure,
+                                                   self.model.partner.state.u)
+            self._track_integration_point_max(vm_point)
+            self.figure_data.record(self.model, vm_nodal)
+        if _at(self.model.fuel.state.t, self.snapshots):
             self._snapshot()
 
-    def _track_integration_point_max(self) -> None:
-        _, vm_point = surface_von_mises(self.model.structure, self.model.partner.state.u)
+    def _track_integration_point_max(self, vm_point: np.ndarray) -> None:
         mesh = self.model.shell_mesh
         for part in self.ip_max:
             self.ip_max[part] = max(self.ip_max[part], float(vm_point[mesh.part_elements(part)]
@@ -170,7 +315,9 @@ class Recorder:
                            "wall_time_s": wall_time}}
         self.folder.write_text("summary.json", json.dumps(summary, indent=1, default=float))
         if len(history["time_s"]) > 2 and self.model.structure is not None:
-            time_history_figures(history, self.folder.folder("plots"), self.case.title)
+            plots = self.folder.folder("plots")
+            time_history_figures(history, plots, self.case.title)
+            self.figure_data.figures(plots)
         self.folder.log(f"run {status} at t = {self.model.fuel.state.t:.6g} s after "
                         f"{self.steps} steps, {wall_time:.2f} s wall. {message}")
         return summary
