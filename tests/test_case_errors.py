@@ -48,7 +48,8 @@ BAD_CASES = {
     "toml_syntax": ("[fuel\nfill_height = 0.9", "(syntax)"),
     "wrong_type": ("[baffles]\ncount = 'two'", "baffles.count"),
     "model_3d_not_available": ("model = '3d'", "model"),
-    "compressible_not_available": ("[fuel]\ncompressible = true", "fuel.compressible"),
+    "compressible_staggered": ("[fuel]\ncompressible = true\n[numerics]\n"
+                               "coupling = 'staggered'", "fuel.compressible"),
 }
 
 

@@ -68,7 +68,8 @@ class Fuel(Section):
     )
     fill_height: Positive = Field(0.9, description="fill height H_F above the bottom, m")
     compressible: bool = Field(
-        False, description="weakly compressible fuel (pressure mass term from the bulk modulus)"
+        False, description="weakly compressible fuel: pressure mass term from the bulk modulus "
+        "(semi-implicit coupling only, D46)"
     )
 
 

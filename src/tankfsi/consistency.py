@@ -191,9 +191,10 @@ def _initial(case: Case) -> list[Problem]:
 
 
 def _model(case: Case) -> list[Problem]:
-    if case.fuel.compressible:
-        return [("fuel.compressible", True, "the weakly compressible fuel is not available in "
-                 "this version; use false (incompressible, the paper's model)")]
+    if case.fuel.compressible and case.numerics.coupling != "semi-implicit":
+        return [("fuel.compressible", True, "the weakly compressible fuel is solved by the "
+                 "semi-implicit coupling only: set numerics.coupling = 'semi-implicit' or "
+                 "fuel.compressible = false")]
     if case.model == "3d":
         return [("model", "3d", "the 3D model is not available in this version; use "
                  "'axisymmetric' (the 3D model is planned, see the issue tracker)")]

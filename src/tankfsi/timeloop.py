@@ -74,7 +74,8 @@ def build_model(case: Case) -> Model:
         integrator = case_newmark(case, structure, case.numerics.max_dt)
         partner = ShellPartner(structure, integrator, g_at)
         interface = WettedInterface.shell(fuel_mesh, shell_mesh, structure.dofs.equation)
-    options = CouplingOptions(case.numerics.newton_tolerance, case.numerics.newton_max_iterations)
+    options = CouplingOptions(1.0 / case.fuel.bulk_modulus if case.fuel.compressible else 0.0,
+                              case.numerics.newton_tolerance, case.numerics.newton_max_iterations)
     scheme = SCHEMES[case.numerics.coupling](fuel, partner, interface, options)
     model = Model(case, fuel_mesh, shell_mesh, fuel, ale, partner, interface, wall, scheme,
                   structure)
@@ -87,7 +88,7 @@ def initialize(model: Model) -> None:
     just applied): `consistent_initial_state`. The prediction with v = 0 leaves the mesh."""
     pred = model.fuel.predict(model.case.numerics.max_dt)
     model.fuel.state.p = consistent_initial_state(model.fuel, model.partner, model.interface,
-                                                  pred)
+                                                  pred, model.case.fuel.compressible)
 
 
 @dataclass
@@ -105,6 +106,8 @@ def advance(model: Model, dt: float) -> StepInfo:
     """One coupled step (Figure 3)."""
     t = model.fuel.state.t
     model.partner.begin_step(t, dt)
+    if model.case.fuel.compressible:
+        update_target_volume(model)
     pred = model.fuel.predict(dt)  # v*, ALE remeshing, operators on x^{n+1}
     sol = model.scheme.solve(pred)  # p^{n+1/2} and u^{n+1}: Eqs. (30), (19)
     model.partner.commit(sol.x)  # Eq. (18)
@@ -113,6 +116,17 @@ def advance(model: Model, dt: float) -> StepInfo:
     m = pred.mesh
     return StepInfo(t + dt, dt, sol.iterations, bool(m.smoothed), int(m.iterations),
                     float(m.volume_correction), float(m.min_scaled_jacobian))
+
+
+def update_target_volume(model: Model) -> None:
+    """Compressible fuel: the mass rho V is conserved, so Eq. (36) restores V0/(1 + p_mean/kappa)
+    instead of V0 (p_mean: volume mean of p^{n-1/2})."""
+    ale, st = model.ale, model.fuel.state
+    cells = model.fuel_mesh.cells
+    p_cell = st.p[cells].mean(axis=1)
+    volumes = model.fuel_mesh.cell_volumes(st.points)
+    p_mean = float((p_cell * volumes).sum() / volumes.sum())
+    ale.target_volume = ale.initial_volume / (1.0 + p_mean / model.case.fuel.bulk_modulus)
 
 
 def next_time_step(model: Model, t_next_stop: float) -> float:

@@ -113,6 +113,7 @@ class ALEMotion:
         self.max_smoothing_courant = max_smoothing_courant
         initial = np.ascontiguousarray(mesh.points, dtype=float)
         self.initial_volume = k.axisymmetric_volume(initial, self.cells)
+        self.target_volume = self.initial_volume  # Eq. (36); compressible fuel: V0/(1 + p/kappa)
         self.initial_time_step = self.critical_time_step(initial)  # (dt)_ini
         self.initial_quality = self.measure(initial).min_scaled_jacobian
         self.preset_time_step = numerics.eps_T * self.initial_time_step  # Eq. (38)
@@ -211,16 +212,16 @@ class ALEMotion:
         dV/d(shift) (= pi R^2 for a whole flat surface) one shift is exact up to round-off,
         which the measures of the corrected mesh verify (a further shift if needed).
         Returns (volume change corrected in m^3, measures of the corrected mesh)."""
-        change = k.axisymmetric_volume(x, self.cells) - self.initial_volume
+        change = k.axisymmetric_volume(x, self.cells) - self.target_volume
         corrected = 0.0
         for _ in range(3):
-            if abs(change) > VOLUME_TOLERANCE * self.initial_volume:
+            if abs(change) > VOLUME_TOLERANCE * self.target_volume:
                 area = k.axisymmetric_volume_dz(x, self.cells, self._shifted)
                 x[self.roles.surface_shifted, 1] -= change / area
                 corrected += change
             now = self.measure(x)
-            change = now.volume - self.initial_volume
-            if abs(change) <= VOLUME_TOLERANCE * self.initial_volume:
+            change = now.volume - self.target_volume
+            if abs(change) <= VOLUME_TOLERANCE * self.target_volume:
                 break
         return corrected, now
 

@@ -62,6 +62,7 @@ class CoupledSolution:
 
 @dataclass(frozen=True)
 class CouplingOptions:
+    compressibility: float = 0.0  # 1/kappa of a weakly compressible fuel, 1/Pa (0: incompressible)
     tolerance: float = 1e-8
     max_iterations: int = 25
     refresh_after: int = 8  # iterations with an old LU before it is refreshed
@@ -87,7 +88,7 @@ class _Scheme:
 
 
 def consistent_initial_state(fuel: FuelSolver, partner, interface: WettedInterface,
-                             pred: Prediction) -> np.ndarray:
+                             pred: Prediction, compressible: bool = False) -> np.ndarray:
     """Pressure p^0 and structure acceleration a^0 in equilibrium at t = 0 (the fuel at rest,
     the load just applied): the added-mass problem
 
@@ -104,6 +105,9 @@ def consistent_initial_state(fuel: FuelSolver, partner, interface: WettedInterfa
     b = fuel.pressure_rhs(pred, np.zeros_like(pred.mesh.points))
     M, f = partner.inertia_problem()
     p = pred.p_dirichlet.copy()
+    if compressible:  # the pressure starts from zero: a compressible fuel needs time to load
+        partner.set_acceleration(spla.spsolve(M.tocsc(), f + BT.T @ p).reshape(-1))
+        return p
     rhs_f = (b - H @ p)[free]
     rhs_s = f + BT.T @ p
     BTf = BT[free]
@@ -166,9 +170,11 @@ class SemiImplicit(_Scheme):
         p[free] = fuel.state.p[free]
         x = partner.start()
         r_start = partner.start_residual()
+        mass = self._pressure_mass(pred)
+        p_old = fuel.state.p
 
         def residuals(p, x):
-            R_f = (H @ p - b + BT @ ((v0 + c * x - v_n) / dt))[free]
+            R_f = (H @ p - b + BT @ ((v0 + c * x - v_n) / dt) + mass * (p - p_old))[free]
             r_s, K = partner.residual(x)
             return R_f, 0.5 * (r_s + r_start) - BT.T @ p, 0.5 * K
 
@@ -185,7 +191,7 @@ class SemiImplicit(_Scheme):
                 return CoupledSolution(p, x, it - 1, self.factorizations)
             if (self._lu is None or stale >= opt.refresh_after
                     or error > opt.slow_contraction * last):
-                self._factor(H, BT, K, free, c / dt)
+                self._factor(H + sp.diags(mass), BT, K, free, c / dt)
                 stale = 0
             delta = self._lu.solve(-np.concatenate([R_f, R_s]))
             p[free] += delta[: len(free)]
@@ -194,6 +200,12 @@ class SemiImplicit(_Scheme):
             R_f, R_s, K = residuals(p, x)
         raise CouplingDiverged(f"the coupled pressure-structure Newton did not converge in "
                                f"{opt.max_iterations} iterations (residual {error:.3g})")
+
+    def _pressure_mass(self, pred: Prediction) -> np.ndarray:
+        """Weakly compressible fuel: continuity div v^{n+1} = -(p^{n+1/2} - p^{n-1/2})/(kappa dt)
+        adds F (p - p_old)/(kappa dt^2) to Eq. (30) (F: lumped nodal volumes, 2 pi r dA).
+        Zero for the incompressible fuel of the paper."""
+        return pred.F * (self.options.compressibility / pred.dt**2)
 
     def _factor(self, H, BT, K, free, coefficient) -> None:
         """LU of [[H_ff, coefficient (B T)_f], [-(B T)_f^T, K_eff]]."""

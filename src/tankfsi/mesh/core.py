@@ -29,6 +29,15 @@ def baffle_part_tag(k: int) -> int:
     return 10 + k
 
 
+def axisymmetric_cell_volumes(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """2 pi r_c A of each straight-sided quad (Pappus' theorem, exact for polygons)."""
+    xy = points[cells]  # (nc, 4, 2)
+    x, y = xy[..., 0], xy[..., 1]
+    x1, y1 = np.roll(x, -1, axis=1), np.roll(y, -1, axis=1)
+    cross = x * y1 - x1 * y
+    return np.pi / 3.0 * ((x + x1) * cross).sum(axis=1)
+
+
 @dataclass
 class FuelMesh:
     """Fuel region. `cells` are counter-clockwise in (r, z) (positive Jacobian); `facets` are
@@ -51,17 +60,11 @@ class FuelMesh:
     def boundary_nodes(self, name: str) -> np.ndarray:
         return np.unique(self.facets_of(name))
 
-    def cell_volumes(self) -> np.ndarray:
-        """Volume of each cell; axisymmetric: exact 2 pi r_c A of the straight-sided quad."""
+    def cell_volumes(self, points: np.ndarray | None = None) -> np.ndarray:
+        """Volume of each cell (at `points`, default the mesh's own)."""
         if not self.axisymmetric or self.dim != 2:
             raise NotImplementedError("3D cell volumes arrive with the 3D model")
-        xy = self.points[self.cells]  # (nc, 4, 2)
-        x, y = xy[..., 0], xy[..., 1]
-        x1, y1 = np.roll(x, -1, axis=1), np.roll(y, -1, axis=1)
-        cross = x * y1 - x1 * y
-        area = 0.5 * cross.sum(axis=1)
-        centroid_r = ((x + x1) * cross).sum(axis=1) / (6.0 * area)
-        return 2.0 * np.pi * centroid_r * area  # Pappus' theorem, exact for polygons
+        return axisymmetric_cell_volumes(self.points if points is None else points, self.cells)
 
     def volume(self) -> float:
         return float(self.cell_volumes().sum())
