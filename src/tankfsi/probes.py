@@ -113,3 +113,63 @@ class PistonProbes:
                 "bottom_centre_pressure_Pa": fuel.p[self.fuel_bottom_centre],
                 "fuel_volume_m3": model.ale.volume(fuel.points),
                 "free_surface_centre_z_m": fuel.points[self.surface_centre, 1]}
+
+
+class UserProbes:
+    """`output.probes` of the case: extra history columns at user points (decision D47).
+
+    A fuel probe follows the fuel mesh node nearest to its (r, z) at t = 0 (an ALE node that
+    moves little: the mesh follows the fuel); a shell probe reads the shell node nearest to
+    (r, z). Columns: `<name>_pressure_Pa`, `<name>_velocity_r_m_s` / `_z_m_s`,
+    `<name>_displacement_r_m` / `_z_m`, `<name>_effective_stress_Pa`.
+    """
+
+    SUFFIXES = {"fuel_pressure": ["pressure_Pa"],
+                "fuel_velocity": ["velocity_r_m_s", "velocity_z_m_s"],
+                "shell_displacement": ["displacement_r_m", "displacement_z_m"],
+                "shell_stress": ["effective_stress_Pa"]}
+
+    def __init__(self, probes, fuel: FuelMesh, shell: ShellMesh | None):
+        self.probes = []
+        for probe in probes:
+            if probe.kind.startswith("shell") and shell is None:
+                raise ValueError(f"probe {probe.name!r}: the elastic-piston model has no shell")
+            points = fuel.points if probe.kind.startswith("fuel") else shell.points
+            node = int(np.argmin(np.linalg.norm(points - np.asarray(probe.position), axis=1)))
+            self.probes.append((probe, node))
+
+    @property
+    def columns(self) -> list[str]:
+        return [f"{p.name}_{s}" for p, _ in self.probes for s in self.SUFFIXES[p.kind]]
+
+    def sample(self, model, vm_nodal: np.ndarray | None = None) -> dict[str, float]:
+        row, fuel = {}, model.fuel.state
+        for probe, node in self.probes:
+            names = [f"{probe.name}_{s}" for s in self.SUFFIXES[probe.kind]]
+            if probe.kind == "fuel_pressure":
+                values = [fuel.p[node]]
+            elif probe.kind == "fuel_velocity":
+                values = list(fuel.v[node])
+            elif probe.kind == "shell_displacement":
+                values = list(model.partner.state.u[3 * node: 3 * node + 2])
+            else:
+                if vm_nodal is None:
+                    vm_nodal, _ = surface_von_mises(model.structure, model.partner.state.u)
+                values = [vm_nodal[node]]
+            row.update(zip(names, map(float, values)))
+        return row
+
+
+class ProbeSet:
+    """The standard probes of the model plus the case's `output.probes`."""
+
+    def __init__(self, standard, user: UserProbes):
+        self.standard, self.user = standard, user
+        self.baffles = standard.baffles
+
+    @property
+    def columns(self) -> list[str]:
+        return self.standard.columns + self.user.columns
+
+    def sample(self, model) -> dict[str, float]:
+        return self.standard.sample(model) | self.user.sample(model)

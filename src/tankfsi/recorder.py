@@ -27,7 +27,7 @@ from .output.history import HistoryWriter, read_history, truncate_history
 from .output.xdmf import XdmfSeries
 from .plots import (baffle_stress_figure, bottom_wall_figure, flow_stages_figure,
                     time_history_figures)
-from .probes import PistonProbes, TankProbes, surface_von_mises
+from .probes import PistonProbes, ProbeSet, TankProbes, UserProbes, surface_von_mises
 from .runfolder import RunFolder
 
 FLOW_STAGES = 5  # Figures 10 and 11
@@ -177,8 +177,11 @@ class Recorder:
         self.case, self.folder, self.model = case, folder, model
         self.checkpoint_every = checkpoint_every
         geo = case.geometry()
-        self.probes = (TankProbes(geo, model.fuel_mesh, model.shell_mesh)
-                       if model.structure is not None else PistonProbes(geo, model.fuel_mesh))
+        standard = (TankProbes(geo, model.fuel_mesh, model.shell_mesh)
+                    if model.structure is not None else PistonProbes(geo, model.fuel_mesh))
+        self.probes = ProbeSet(standard, UserProbes(
+            case.output.probes, model.fuel_mesh,
+            model.shell_mesh if model.structure is not None else None))
         self.snapshots = snapshot_times(case)
         self.steps, self.dts, self.iterations, self.smoothing = 0, [], 0, 0
         self.ip_max = {"bottom": 0.0} | {f"baffle{b.k}": 0.0 for b in self.probes.baffles}
