@@ -49,12 +49,7 @@ def plot_histories(runs: list[tuple[str, History]], columns: list[str], path: Pa
     axes[-1, 0].set_xlabel("time (ms)")
     if len(runs) > 1:
         axes[0, 0].legend(fontsize=8)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path, title)
 
 
 def baffle_columns(history: History, quantity: str) -> list[str]:
