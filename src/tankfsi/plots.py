@@ -109,7 +109,8 @@ def _time_label(kind: str, t: float) -> str:
 
 def bottom_wall_figure(bottom_r: np.ndarray, wall_z: np.ndarray,
                        states: list[tuple[str, float, np.ndarray, np.ndarray]], column: str,
-                       path: Path, title: str = "") -> Path:
+                       path: Path, title: str = "", wall_title: str = "wall near the bottom"
+                       ) -> Path:
     """Two panels: a quantity along the bottom plate (vs r) and along the wall near the
     bottom (vs z), one curve per state (label, t, bottom values, wall values). Figure 8 with
     column '..._effective_stress_Pa', Figure 9 with '..._pressure_Pa'."""
@@ -117,7 +118,7 @@ def bottom_wall_figure(bottom_r: np.ndarray, wall_z: np.ndarray,
     _curve_panel(a, bottom_r, [(_time_label(k, t), yb) for k, t, yb, _ in states], "r (m)",
                  column, "bottom plate")
     _curve_panel(b, wall_z, [(_time_label(k, t), yw) for k, t, _, yw in states], "z (m)",
-                 column, "wall near the bottom")
+                 column, wall_title)
     return _save(fig, path, title)
 
 
@@ -162,9 +163,13 @@ def flow_stages_figure(stages: list[tuple[float, np.ndarray, np.ndarray]], cells
     """Figures 10/11: velocity vectors in the meridian, mirrored about the axis, one panel per
     stage (t, fuel node positions, fuel velocity), with the deformed shell segments of each
     stage (`shell[i]`: (n_elements, 2, 2) coordinates; baffles and walls) drawn. One arrow
-    scale and colour scale for all panels (the flow slows down with time)."""
+    scale and colour scale for all panels (the flow slows down with time), set by the 98th
+    percentile of the grid speeds so that the jets at baffle edges do not hide the bulk flow
+    (faster arrows are drawn longer, the colour saturates)."""
     grids = [_grid_velocity(x, cells, v, radius, height, n_r) for _, x, v in stages]
-    speed_max = max([float(np.nanmax(np.hypot(vr, vz))) for _, _, vr, vz in grids] + [1e-12])
+    speeds = np.concatenate([np.hypot(vr, vz).ravel() for _, _, vr, vz in grids])
+    speeds = speeds[np.isfinite(speeds)]
+    speed_max = max(float(np.percentile(speeds, 98)) if len(speeds) else 0.0, 1e-12)
     fig, axes = plt.subplots(1, len(stages), figsize=(2.3 * len(stages) + 1.2, 5.6),
                              squeeze=False, sharey=True)
     norm = matplotlib.colors.Normalize(0.0, speed_max)

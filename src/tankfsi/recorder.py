@@ -146,7 +146,8 @@ class FigureData:
             self.fuel_points[self.fuel_bottom, 0], self.fuel_points[self.fuel_wall, 1],
             [(k, t, pressure[i, :nf], pressure[i, nf:]) for k, t, i in picks],
             "pressure_Pa", out_dir / "pressure_distribution.png",
-            "fuel pressure on the wetted bottom and wall (cf. the paper's Figure 9)")]
+            "fuel pressure on the wetted bottom and wall (cf. the paper's Figure 9)",
+            wall_title="wetted wall")]
         if self.baffles:
             paths.append(baffle_stress_figure(self._baffle_peaks(stress),
                                               out_dir / "baffle_stress_distribution.png",
