@@ -98,16 +98,18 @@ class FigureData:
     # -- checkpoints ----------------------------------------------------------------------------
 
     def state(self) -> dict[str, np.ndarray]:
-        n = len(self.stress_nodes), len(self.fuel_bottom) + len(self.fuel_wall)
-        flow = list(zip(*self.flow)) if self.flow else [[], [], [], []]
-        shapes = [(0, *self.fuel_points.shape), (0, *self.fuel_points.shape),
-                  (0, len(self.structure.mesh.elements), 2, 2)]
-        return {"fig_t": np.asarray(self.t), "fig_stress": np.asarray(self.stress).reshape(-1, n[0]),
-                "fig_pressure": np.asarray(self.pressure).reshape(-1, n[1]),
-                "fig_flow_t": np.asarray(flow[0], float)} | {
-            key: (np.stack(values) if len(values) else np.zeros(shape))
-            for key, values, shape in zip(("fig_flow_points", "fig_flow_v", "fig_flow_shell"),
-                                          flow[1:], shapes)}
+        n_stress, n_pressure = len(self.stress_nodes), len(self.fuel_bottom) + len(self.fuel_wall)
+        n_fuel, n_elements = self.fuel_points.shape, len(self.structure.mesh.elements)
+
+        def stack(arrays, shape):
+            return np.stack(arrays) if arrays else np.zeros((0, *shape))
+
+        return {"fig_t": np.asarray(self.t), "fig_stress": stack(self.stress, (n_stress,)),
+                "fig_pressure": stack(self.pressure, (n_pressure,)),
+                "fig_flow_t": np.array([f[0] for f in self.flow], float),
+                "fig_flow_points": stack([f[1] for f in self.flow], n_fuel),
+                "fig_flow_v": stack([f[2] for f in self.flow], n_fuel),
+                "fig_flow_shell": stack([f[3] for f in self.flow], (n_elements, 2, 2))}
 
     def restore(self, data: dict) -> None:
         self.t = data["fig_t"].tolist()
