@@ -4,6 +4,8 @@
                                       and shell + strain energy + viscous dissipation)
 
 References and tolerances (measured values in brackets, docs/validation.md):
+- the energy terms themselves on known fields (uniform flow, linear shear, the column's
+  potential energy): exact quadrature, 1e-10;
 - elastic piston (rigid disc on a spring under a plug-flow fuel column, slip walls): the
   semi-implicit step is the trapezoidal rule of a linear system (decision D41), so the balance
   holds to round-off: 1e-9 of the peak work over 60 ms [5e-14];
@@ -22,7 +24,8 @@ import numpy as np
 import pytest
 
 from tankfsi.case import case_from_dict, load_case
-from tankfsi.energy import EnergyBalance
+from tankfsi.energy import (EnergyBalance, fuel_body_power, fuel_dissipation_rate,
+                            fuel_kinetic_energy, fuel_potential_energy)
 from tankfsi.load import body_force
 from tankfsi.timeloop import build_model, run_steps
 
@@ -40,6 +43,27 @@ def energy_history(case) -> dict[str, np.ndarray]:
     update()
     run_steps(model, case.numerics.end_time, [], update)
     return {k: np.array([row[k] for row in balance.history]) for k in balance.history[0]}
+
+
+def test_energy_terms_of_known_fields(quick_case):
+    """On the quick tank's fuel mesh (the cylinder R = 0.2 m filled to H_F = 0.9 m): a uniform
+    axial velocity U has K_F = rho V U^2/2, no dissipation and power rho V g U; the shear flow
+    v_z = gamma r (bilinear, so exact on Q1) dissipates mu gamma^2 V; the potential energy of
+    the column in g = (0, -g0) is rho g0 V H_F/2. Tolerance 1e-10 (exact quadrature)."""
+    model = build_model(load_case(quick_case))
+    fuel = model.fuel
+    V, x = math.pi * R**2 * HF, fuel.state.points
+    U, gamma, g0 = 0.7, 3.0, 98.0
+    fuel.state.v = np.c_[np.zeros(len(x)), np.full(len(x), U)]
+    assert fuel_kinetic_energy(fuel) == pytest.approx(0.5 * RHO * V * U**2, rel=1e-10)
+    assert abs(fuel_dissipation_rate(fuel)) < 1e-12
+    assert fuel_body_power(fuel, np.array([0.0, -g0])) == pytest.approx(-RHO * V * g0 * U,
+                                                                        rel=1e-10)
+    fuel.state.v = np.c_[np.zeros(len(x)), gamma * x[:, 0]]
+    mu = fuel.fuel.viscosity
+    assert fuel_dissipation_rate(fuel) == pytest.approx(mu * gamma**2 * V, rel=1e-10)
+    assert fuel_potential_energy(fuel, np.array([0.0, -g0])) == pytest.approx(
+        RHO * g0 * V * HF / 2, rel=1e-10)
 
 
 def test_piston_conserves_energy():
