@@ -28,6 +28,7 @@ from .output.xdmf import XdmfSeries
 from .plots import (baffle_stress_figure, bottom_wall_figure, flow_stages_figure,
                     time_history_figures)
 from .probes import PistonProbes, ProbeSet, TankProbes, UserProbes, surface_von_mises
+from .shells import shell_stresses
 from .runfolder import RunFolder
 
 FLOW_STAGES = 5  # Figures 10 and 11
@@ -47,11 +48,20 @@ def _at(t: float, times) -> bool:
     return any(abs(t - ts) <= 1e-9 * max(ts, 1e-3) for ts in times)
 
 
+def _chain(shell, part: str) -> tuple[np.ndarray, np.ndarray]:
+    """A part's nodes along its meridian chain and, for each, the flat index of its value in
+    an (n_elements, 2) element-nodal array of that part."""
+    elements = shell.part_elements(part)
+    return shell.part_nodes(part), np.r_[2 * elements, 2 * elements[-1] + 1]
+
+
 class FigureData:
     """What the distribution and flow figures need, captured as the run goes:
 
-    - per recorded step (cheap, a few hundred numbers): nodal surface von Mises on the bottom
-      plate, on the wall up to z = D/2 and on every baffle; the fuel pressure on the wetted
+    - per recorded step (cheap, a few hundred numbers): surface von Mises at the nodes of the
+      bottom plate, of the wall up to z = D/2 and of every baffle, recovered per part (a
+      junction node keeps each part's own value, not their average: the clamped-edge and
+      baffle-root peaks of Figures 8 and 13); the fuel pressure on the wetted
       bottom and wall nodes (the state's p^{n-1/2}, plotted at the nodes' initial positions);
     - at the five flow stages t = T k/5, k = 1..5 (T = end time, fixed up front and added to
       the run's stop times so that the steps land on them): fuel node positions and velocity
@@ -65,14 +75,16 @@ class FigureData:
         self.structure, self.fuel_cells = model.structure, fuel.cells
         self.radius = geo.radius
         self.title = case.title
-        bottom = shell.part_nodes("bottom")
-        self.bottom = bottom[np.argsort(shell.points[bottom, 0])]  # [0] = bottom centre
-        wall = shell.part_nodes("wall")
-        wall = wall[shell.points[wall, 1] <= geo.radius]
-        self.wall = wall[np.argsort(shell.points[wall, 1])]
-        self.baffles = [(b.k, b.nodes) for b in probes.baffles]
-        self.stress_nodes = np.concatenate([self.bottom, self.wall]
-                                           + [n for _, n in self.baffles])
+        bottom, i_bottom = _chain(shell, "bottom")
+        order = np.argsort(shell.points[bottom, 0])
+        self.bottom, i_bottom = bottom[order], i_bottom[order]  # [0] = bottom centre
+        wall, i_wall = _chain(shell, "wall")
+        order = np.argsort(shell.points[wall, 1])
+        order = order[shell.points[wall[order], 1] <= geo.radius]
+        self.wall, i_wall = wall[order], i_wall[order]
+        chains = [(b.k, *_chain(shell, f"baffle{b.k}")) for b in probes.baffles]
+        self.baffles = [(k, nodes) for k, nodes, _ in chains]
+        self.stress_index = np.concatenate([i_bottom, i_wall] + [i for *_, i in chains])
         self.shell_points = shell.points
         f_bottom, f_wall = fuel.boundary_nodes("bottom"), fuel.boundary_nodes("wall")
         self.fuel_bottom = f_bottom[np.argsort(fuel.points[f_bottom, 0])]
@@ -83,10 +95,11 @@ class FigureData:
         self.t, self.stress, self.pressure = [], [], []
         self.flow: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
 
-    def record(self, model, vm_nodal: np.ndarray) -> None:
+    def record(self, model, vm_element_nodal: np.ndarray) -> None:
+        """vm_element_nodal: (n_elements, 2) surface von Mises at the element ends."""
         st = model.fuel.state
         self.t.append(st.t)
-        self.stress.append(vm_nodal[self.stress_nodes])
+        self.stress.append(vm_element_nodal.ravel()[self.stress_index])
         self.pressure.append(np.r_[st.p[self.fuel_bottom], st.p[self.fuel_wall]])
 
     def after_step(self, model) -> None:
@@ -98,7 +111,7 @@ class FigureData:
     # -- checkpoints ----------------------------------------------------------------------------
 
     def state(self) -> dict[str, np.ndarray]:
-        n_stress, n_pressure = len(self.stress_nodes), len(self.fuel_bottom) + len(self.fuel_wall)
+        n_stress, n_pressure = len(self.stress_index), len(self.fuel_bottom) + len(self.fuel_wall)
         n_fuel, n_elements = self.fuel_points.shape, len(self.structure.mesh.elements)
 
         def stack(arrays, shape):
@@ -262,10 +275,11 @@ class Recorder:
     def _record(self) -> None:
         self.history.write(self.probes.sample(self.model))
         if self.model.structure is not None:
-            vm_nodal, vm_point = surface_von_mises(self.model.structure,
-                                                   self.model.partner.state.u)
-            self._track_integration_point_max(vm_point)
-            self.figure_data.record(self.model, vm_nodal)
+            s = shell_stresses(self.model.structure, self.model.partner.state.u)
+            surface = ("inner", "outer")  # the more stressed surface, as `surface_von_mises`
+            self._track_integration_point_max(np.max([s.von_mises[k] for k in surface], axis=0))
+            self.figure_data.record(self.model, np.max(
+                [s.element_nodal_von_mises[k] for k in surface], axis=0))
         if _at(self.model.fuel.state.t, self.snapshots):
             self._snapshot()
 
