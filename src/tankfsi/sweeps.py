@@ -29,6 +29,7 @@ import shutil
 import time
 import tomllib
 import traceback
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -150,35 +151,90 @@ def record_invalid(case: SweepCase, cases_dir: Path) -> None:
          "error": case.error, "wall_time_s": 0.0}, indent=1))
 
 
-def run_cases(spec: SweepSpec, todo: list[SweepCase], cases_dir: Path, on_done,
-              scheduler: str | None = None, workers: int | None = None,
-              processes: bool = True) -> None:
-    """Run the valid pending cases on a Dask cluster; `on_done(record)` after each one."""
-    from distributed import Client, LocalCluster, as_completed
+class SweepFolderError(RuntimeError):
+    """An output folder that cannot hold this sweep (foreign files, another sweep)."""
 
-    runnable = [c for c in todo if c.case_toml is not None]
-    if not runnable:
+
+def claim_sweep_folder(output: Path, identity: str) -> None:
+    """A sweep folder is resumable: reuse it only for the same sweep (`identity` text)."""
+    from .runfolder import MARKER
+
+    marker = output / "sweep.json"
+    if output.exists() and any(output.iterdir()):
+        if not marker.exists():
+            raise SweepFolderError(f"output folder {output} is not empty and holds no sweep; "
+                                   "choose another -o/--output")
+        if marker.read_text() != identity:
+            raise SweepFolderError(f"output folder {output} holds a different sweep (spec or "
+                                   "base case changed); choose another -o/--output")
         return
+    output.mkdir(parents=True, exist_ok=True)
+    (output / MARKER).write_text("written by tankfsi\n")
+    write_text_atomic(marker, identity)
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None, tasks: int = 1,
+                processes: bool = True):
+    """A Dask client: on `scheduler` if given, else on a LocalCluster (one single-threaded
+    worker per core, at most `tasks` workers, no dashboard, loopback only)."""
+    from distributed import Client, LocalCluster
+
     if scheduler:
         client, cluster = Client(scheduler), None
     else:
         import os
 
-        n = workers or min(os.cpu_count() or 1, len(runnable))
+        n = workers or max(1, min(os.cpu_count() or 1, tasks))
         network = {"host": "127.0.0.1"} if processes else {}  # threads: in-process transport
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
                                dashboard_address=None, **network)
         client = Client(cluster)
     try:
-        futures = [client.submit(execute_case, spec.analysis, c.case_toml, str(cases_dir),
-                                 c.key, c.overrides, key=f"tankfsi-{c.key}", pure=False)
-                   for c in runnable]
-        for future in as_completed(futures):
-            on_done(future.result())
+        yield client
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def run_cases(spec: SweepSpec, todo: list[SweepCase], cases_dir: Path, on_done,
+              scheduler: str | None = None, workers: int | None = None,
+              processes: bool = True, client=None) -> None:
+    """Run the valid pending cases on Dask (`client`, or a cluster made for this call);
+    `on_done(record)` after each one."""
+    from distributed import as_completed
+
+    runnable = [c for c in todo if c.case_toml is not None]
+    if not runnable:
+        return
+    if client is None:
+        with dask_client(scheduler, workers, len(runnable), processes) as own:
+            run_cases(spec, runnable, cases_dir, on_done, client=own)
+        return
+    futures = [client.submit(execute_case, spec.analysis, c.case_toml, str(cases_dir),
+                             c.key, c.overrides, key=f"tankfsi-{c.key}", pure=False)
+               for c in runnable]
+    for future in as_completed(futures):
+        on_done(future.result())
+
+
+def evaluate_cases(spec: SweepSpec, cases: list[SweepCase], cases_dir: Path, on_done=None,
+                   retry_failed: bool = False, **cluster) -> list[dict]:
+    """Records of all `cases` (in order): finished ones are read back, invalid ones recorded,
+    the rest run on Dask (`cluster`: scheduler, workers, processes, client)."""
+    cases_dir.mkdir(parents=True, exist_ok=True)
+    for case in cases:
+        if case.case_toml is None and not (cases_dir / case.key).exists():
+            record_invalid(case, cases_dir)
+    todo = [c for c in pending_cases(cases, cases_dir, retry_failed) if c.case_toml]
+    todo = list({c.key: c for c in todo}.values())  # equal cases run once
+    run_cases(spec, todo, cases_dir, on_done or (lambda record: None), **cluster)
+    return [read_record(cases_dir, case) for case in cases]
+
+
+def read_record(cases_dir: Path, case: SweepCase) -> dict:
+    return json.loads((cases_dir / case.key / RECORD).read_text())
 
 
 def results_table(cases: list[SweepCase], cases_dir: Path):
@@ -190,21 +246,23 @@ def results_table(cases: list[SweepCase], cases_dir: Path):
         record_file = cases_dir / case.key / RECORD
         if not record_file.exists():
             rows.append({"key": case.key, "status": "pending",
-                         **_flat(case.overrides, "set")})
+                         **flatten(case.overrides, "set")})
             continue
         record = json.loads(record_file.read_text())
-        rows.append({"key": case.key, "status": record["status"],
-                     "error": record.get("error", ""), "wall_time_s": record["wall_time_s"],
-                     **_flat(case.overrides, "set"), **_flat(record.get("summary", {}), "")})
+        row = {"key": case.key, "status": record["status"], "error": record.get("error", ""),
+               "wall_time_s": record["wall_time_s"], **flatten(case.overrides, "set")}
+        metrics = flatten(record.get("summary", {}), "")
+        row.update({f"summary.{k}" if k in row else k: v for k, v in metrics.items()})
+        rows.append(row)
     return pd.DataFrame(rows)
 
 
-def _flat(data: dict, prefix: str) -> dict:
+def flatten(data: dict, prefix: str) -> dict:
     out = {}
     for key, value in data.items():
         name = f"{prefix}.{key}" if prefix else key
         if isinstance(value, dict):
-            out.update(_flat(value, name))
+            out.update(flatten(value, name))
         elif isinstance(value, (list, tuple)):
             out[name] = json.dumps(value)
         else:

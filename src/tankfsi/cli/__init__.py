@@ -5,6 +5,8 @@ from __future__ import annotations
 import typer
 
 from . import mesh as _mesh
+from . import optimize as _optimize
+from . import paper as _paper
 from . import run as _run
 from . import structure as _structure
 from . import sweep as _sweep
@@ -18,6 +20,8 @@ app.command()(_run.run)
 app.command()(_structure.static)
 app.command()(_structure.modes)
 app.command()(_sweep.sweep)
+app.command()(_paper.paper)
+app.command()(_optimize.optimize)
 
 
 def main() -> None:

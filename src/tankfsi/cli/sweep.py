@@ -9,9 +9,8 @@ from typing import Annotated
 import typer
 
 from ..case import CaseError
-from ..runfolder import MARKER, write_text_atomic
-from ..sweeps import (expand, pending_cases, read_spec, record_invalid, run_cases,
-                      write_results)
+from ..sweeps import (SweepFolderError, claim_sweep_folder, expand, pending_cases, read_spec,
+                      record_invalid, run_cases, write_results)
 from .common import OutputOpt, QuietOpt, fail, out, progress_bar
 
 
@@ -32,7 +31,10 @@ def sweep(spec_file: Annotated[Path, typer.Argument(help="sweep spec (TOML)")],
         fail(str(err))
     identity = json.dumps({"spec": spec.model_dump(mode="json"), "base": str(base)},
                           indent=1, sort_keys=True)
-    _claim_folder(output, identity)
+    try:
+        claim_sweep_folder(output, identity)
+    except SweepFolderError as err:
+        fail(str(err))
     cases_dir = output / "cases"
     cases_dir.mkdir(exist_ok=True)
     for case in cases:
@@ -54,19 +56,3 @@ def sweep(spec_file: Annotated[Path, typer.Argument(help="sweep spec (TOML)")],
     if not quiet:
         out.print(f"sweep: {len(cases)} cases ({status.count('ok')} ok, {status.count('failed')}"
                   f" failed, {status.count('invalid')} invalid; {len(todo)} run now) -> {table}")
-
-
-def _claim_folder(output: Path, identity: str) -> None:
-    """A sweep folder is resumable: reuse it only for the same spec."""
-    marker = output / "sweep.json"
-    if output.exists() and any(output.iterdir()):
-        if not marker.exists():
-            fail(f"output folder {output} is not empty and holds no sweep; choose another "
-                 "-o/--output")
-        if marker.read_text() != identity:
-            fail(f"output folder {output} holds a different sweep (spec or base case changed); "
-                 "choose another -o/--output")
-        return
-    output.mkdir(parents=True, exist_ok=True)
-    (output / MARKER).write_text("written by tankfsi\n")
-    write_text_atomic(marker, identity)
