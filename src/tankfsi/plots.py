@@ -165,7 +165,7 @@ def flow_stages_figure(stages: list[tuple[float, np.ndarray, np.ndarray]], cells
     stage (`shell[i]`: (n_elements, 2, 2) coordinates; baffles and walls) drawn. One arrow
     scale and colour scale for all panels (the flow slows down with time), set by the 98th
     percentile of the grid speeds so that the jets at baffle edges do not hide the bulk flow
-    (faster arrows are drawn longer, the colour saturates)."""
+    (faster arrows keep their direction but are clipped to that length; the colour saturates)."""
     grids = [_grid_velocity(x, cells, v, radius, height, n_r) for _, x, v in stages]
     speeds = np.concatenate([np.hypot(vr, vz).ravel() for _, _, vr, vz in grids])
     speeds = speeds[np.isfinite(speeds)]
@@ -174,8 +174,10 @@ def flow_stages_figure(stages: list[tuple[float, np.ndarray, np.ndarray]], cells
                              squeeze=False, sharey=True)
     norm = matplotlib.colors.Normalize(0.0, speed_max)
     for ax, (t, _, _), (r, z, vr, vz), segments in zip(axes[0], stages, grids, shell):
+        speed = np.hypot(vr, vz)
+        clip = np.minimum(1.0, speed_max / np.maximum(speed, 1e-300))
         for sign in (1.0, -1.0):  # the meridian and its mirror image: a full-tank section
-            ax.quiver(sign * r, z, sign * vr, vz, np.hypot(vr, vz), norm=norm, cmap="viridis",
+            ax.quiver(sign * r, z, sign * vr * clip, vz * clip, speed, norm=norm, cmap="viridis",
                       scale=speed_max * n_r, scale_units="width", width=0.012,
                       pivot="middle")
             for seg in segments:
@@ -186,7 +188,8 @@ def flow_stages_figure(stages: list[tuple[float, np.ndarray, np.ndarray]], cells
         ax.set_xlabel("r (m)")
     axes[0, 0].set_ylabel("z (m)")
     mappable = matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis")
-    fig.colorbar(mappable, ax=axes[0].tolist(), label="fuel speed (m/s)", shrink=0.8)
+    fig.colorbar(mappable, ax=axes[0].tolist(), label="fuel speed (m/s)", shrink=0.8,
+                 extend="max")
     if title:
         fig.suptitle(title)
     fig.savefig(path, dpi=120)
