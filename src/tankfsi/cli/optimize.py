@@ -24,7 +24,7 @@ def optimize(spec_file: Annotated[Path, typer.Argument(help="optimisation spec (
     from ..optimize import OptimizeError, run_optimization
 
     done = {"n": 0}
-    with progress_bar(quiet, "optimize (evaluations)", 0) as advance:
+    with progress_bar(quiet, "optimize (evaluations)", None) as advance:
         def on_done(record):
             done["n"] += 1
             advance(done["n"], f"{record['key']} {record['status']}")
