@@ -14,6 +14,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
 
 History = dict[str, list[float]]
 
@@ -180,8 +181,10 @@ def flow_stages_figure(stages: list[tuple[float, np.ndarray, np.ndarray]], cells
             ax.quiver(sign * r, z, sign * vr * clip, vz * clip, speed, norm=norm, cmap="viridis",
                       scale=speed_max * n_r, scale_units="width", width=0.012,
                       pivot="middle")
-            for seg in segments:
-                ax.plot(sign * seg[:, 0], seg[:, 1], color="0.2", lw=1.6)
+            mirrored = np.array(segments, dtype=float).copy()
+            mirrored[..., 0] *= sign
+            ax.add_collection(LineCollection(mirrored, colors="0.2", linewidths=1.6))
+        ax.autoscale_view()
         ax.set_aspect("equal")
         ax.set_xlim(-1.08 * radius, 1.08 * radius)
         ax.set_title(f"t = {t * 1e3:.1f} ms", fontsize=9)

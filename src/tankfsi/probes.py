@@ -75,10 +75,12 @@ class TankProbes:
                      f"baffle{b.k}_max_effective_stress_Pa"]
         return cols + ["fuel_volume_m3", "free_surface_centre_z_m"]
 
-    def sample(self, model) -> dict[str, float]:
-        """One history row of a coupled model (`tankfsi.timeloop.Model`)."""
+    def sample(self, model, vm_nodal: np.ndarray | None = None) -> dict[str, float]:
+        """One history row of a coupled model (`tankfsi.timeloop.Model`); `vm_nodal`: the
+        nodal surface von Mises stress if the caller has it already."""
         u = model.partner.state.u
-        vm_nodal, _ = surface_von_mises(model.structure, u)
+        if vm_nodal is None:
+            vm_nodal, _ = surface_von_mises(model.structure, u)
         fuel = model.fuel.state
         row = {"time_s": fuel.t,
                "bottom_centre_displacement_m": -u[3 * self.bottom_centre + U_Z],
@@ -107,7 +109,7 @@ class PistonProbes:
     columns = ["time_s", "piston_displacement_m", "bottom_centre_pressure_Pa",
                "fuel_volume_m3", "free_surface_centre_z_m"]
 
-    def sample(self, model) -> dict[str, float]:
+    def sample(self, model, vm_nodal=None) -> dict[str, float]:
         fuel = model.fuel.state
         return {"time_s": fuel.t, "piston_displacement_m": float(model.partner.state.u[0]),
                 "bottom_centre_pressure_Pa": fuel.p[self.fuel_bottom_centre],
@@ -171,5 +173,5 @@ class ProbeSet:
     def columns(self) -> list[str]:
         return self.standard.columns + self.user.columns
 
-    def sample(self, model) -> dict[str, float]:
-        return self.standard.sample(model) | self.user.sample(model)
+    def sample(self, model, vm_nodal: np.ndarray | None = None) -> dict[str, float]:
+        return self.standard.sample(model, vm_nodal) | self.user.sample(model, vm_nodal)

@@ -273,10 +273,15 @@ class Recorder:
             progress(info, self)
 
     def _record(self) -> None:
-        self.history.write(self.probes.sample(self.model))
-        if self.model.structure is not None:
+        """One history row, the integration-point maxima and the figure data; the shell
+        stresses are recovered once for all three."""
+        if self.model.structure is None:
+            self.history.write(self.probes.sample(self.model))
+        else:
             s = shell_stresses(self.model.structure, self.model.partner.state.u)
             surface = ("inner", "outer")  # the more stressed surface, as `surface_von_mises`
+            nodal = np.maximum(s.nodal_von_mises["inner"], s.nodal_von_mises["outer"])
+            self.history.write(self.probes.sample(self.model, nodal))
             self._track_integration_point_max(np.max([s.von_mises[k] for k in surface], axis=0))
             self.figure_data.record(self.model, np.max(
                 [s.element_nodal_von_mises[k] for k in surface], axis=0))
