@@ -78,7 +78,7 @@ def time_history_figures(history: History, out_dir: Path, label: str = "") -> li
 
 # ----------------------------------------------------------------------------------------------
 # Distributions at chosen times (the paper's Figures 8, 9 and 13) and flow profiles (10, 11).
-# The recorder (`tankfsi.recorder.FigureData`) picks the times and passes plain arrays in SI
+# `tankfsi.figure_data.FigureData` picks the times and passes plain arrays in SI
 # units; the figures show mm, MPa and kPa.
 
 

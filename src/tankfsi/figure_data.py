@@ -1,0 +1,159 @@
+"""Figure data of a coupled run: what the distribution and flow figures (the paper's Figures
+8, 9, 10/11 and 13) need, captured step by step by the recorder (a few hundred numbers per
+recorded step; full velocity fields only at the flow stages), kept in checkpoints so that a
+restarted run draws the same figures, and drawn at the end (`tankfsi.plots`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .case import Case
+from .plots import baffle_stress_figure, bottom_wall_figure, flow_stages_figure
+
+FLOW_STAGES = 5  # Figures 10 and 11
+
+
+def at_any(t: float, times) -> bool:
+    """t is one of `times` (the time loop lands on them up to round-off)."""
+    return any(abs(t - ts) <= 1e-9 * max(ts, 1e-3) for ts in times)
+
+
+def _chain(shell, part: str) -> tuple[np.ndarray, np.ndarray]:
+    """A part's nodes along its meridian chain and, for each, the flat index of its value in
+    an (n_elements, 2) element-nodal array of that part."""
+    elements = shell.part_elements(part)
+    return shell.part_nodes(part), np.r_[2 * elements, 2 * elements[-1] + 1]
+
+
+class FigureData:
+    """What the distribution and flow figures need, captured as the run goes:
+
+    - per recorded step (cheap, a few hundred numbers): surface von Mises at the nodes of the
+      bottom plate, of the wall up to z = D/2 and of every baffle, recovered per part (a
+      junction node keeps each part's own value, not their average: the clamped-edge and
+      baffle-root peaks of Figures 8 and 13); the fuel pressure on the wetted
+      bottom and wall nodes (the state's p^{n-1/2}, plotted at the nodes' initial positions);
+    - at the five flow stages t = T k/5, k = 1..5 (T = end time, fixed up front and added to
+      the run's stop times so that the steps land on them): fuel node positions and velocity
+      and the deformed shell.
+    The figures' times are picked at the end: maximum bottom-centre stress, and the minimum
+    after its first peak (Figure 8, 9); the peak of each baffle's maximum stress (Figure 13).
+    The arrays go into the checkpoints, so a restarted run draws the same figures."""
+
+    def __init__(self, case: Case, model, probes):
+        shell, fuel, geo = model.shell_mesh, model.fuel_mesh, case.geometry()
+        self.structure, self.fuel_cells = model.structure, fuel.cells
+        self.radius = geo.radius
+        self.title = case.title
+        bottom, i_bottom = _chain(shell, "bottom")
+        order = np.argsort(shell.points[bottom, 0])
+        self.bottom, i_bottom = bottom[order], i_bottom[order]  # [0] = bottom centre
+        wall, i_wall = _chain(shell, "wall")
+        order = np.argsort(shell.points[wall, 1])
+        order = order[shell.points[wall[order], 1] <= geo.radius]
+        self.wall, i_wall = wall[order], i_wall[order]
+        chains = [(b.k, *_chain(shell, f"baffle{b.k}")) for b in probes.baffles]
+        self.baffles = [(k, nodes) for k, nodes, _ in chains]
+        self.stress_index = np.concatenate([i_bottom, i_wall] + [i for *_, i in chains])
+        self.shell_points = shell.points
+        f_bottom, f_wall = fuel.boundary_nodes("bottom"), fuel.boundary_nodes("wall")
+        self.fuel_bottom = f_bottom[np.argsort(fuel.points[f_bottom, 0])]
+        self.fuel_wall = f_wall[np.argsort(fuel.points[f_wall, 1])]
+        self.fuel_points = fuel.points
+        end = case.numerics.end_time
+        self.flow_times = [end * k / FLOW_STAGES for k in range(1, FLOW_STAGES + 1)]
+        self.t, self.stress, self.pressure = [], [], []
+        self.flow: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def record(self, model, vm_element_nodal: np.ndarray) -> None:
+        """vm_element_nodal: (n_elements, 2) surface von Mises at the element ends."""
+        st = model.fuel.state
+        self.t.append(st.t)
+        self.stress.append(vm_element_nodal.ravel()[self.stress_index])
+        self.pressure.append(np.r_[st.p[self.fuel_bottom], st.p[self.fuel_wall]])
+
+    def after_step(self, model) -> None:
+        st = model.fuel.state
+        if at_any(st.t, self.flow_times):
+            shell = self.structure.deformed_coordinates(model.partner.state.u)
+            self.flow.append((st.t, st.points.copy(), st.v.copy(), shell))
+
+    # -- checkpoints ----------------------------------------------------------------------------
+
+    def state(self) -> dict[str, np.ndarray]:
+        n_stress, n_pressure = len(self.stress_index), len(self.fuel_bottom) + len(self.fuel_wall)
+        n_fuel, n_elements = self.fuel_points.shape, len(self.structure.mesh.elements)
+
+        def stack(arrays, shape):
+            return np.stack(arrays) if arrays else np.zeros((0, *shape))
+
+        return {"fig_t": np.asarray(self.t), "fig_stress": stack(self.stress, (n_stress,)),
+                "fig_pressure": stack(self.pressure, (n_pressure,)),
+                "fig_flow_t": np.array([f[0] for f in self.flow], float),
+                "fig_flow_points": stack([f[1] for f in self.flow], n_fuel),
+                "fig_flow_v": stack([f[2] for f in self.flow], n_fuel),
+                "fig_flow_shell": stack([f[3] for f in self.flow], (n_elements, 2, 2))}
+
+    def restore(self, data: dict) -> None:
+        self.t = data["fig_t"].tolist()
+        self.stress, self.pressure = list(data["fig_stress"]), list(data["fig_pressure"])
+        self.flow = list(zip(data["fig_flow_t"].tolist(), data["fig_flow_points"],
+                             data["fig_flow_v"], data["fig_flow_shell"]))
+
+    # -- figures --------------------------------------------------------------------------------
+
+    def extreme_steps(self) -> list[tuple[str, int]]:
+        """('max', i) of the bottom-centre stress and ('min', j), j the minimum after the first
+        peak (prominence 5% of the range, as `metrics`), if the record goes past a peak."""
+        from scipy.signal import find_peaks
+
+        s = np.asarray(self.stress)[:, 0]
+        i_max = int(np.argmax(s))
+        peaks, _ = find_peaks(s, prominence=0.05 * float(np.ptp(s)))
+        first = int(peaks[0]) if len(peaks) else i_max
+        out = [("max", i_max)]
+        if first < len(s) - 1:
+            out.append(("min", first + 1 + int(np.argmin(s[first + 1:]))))
+        return out
+
+    def figures(self, out_dir: Path) -> list[Path]:
+        if len(self.t) < 3:
+            return []
+        stress, pressure = np.asarray(self.stress), np.asarray(self.pressure)
+        nb, nw, nf = len(self.bottom), len(self.wall), len(self.fuel_bottom)
+        picks = [(kind, self.t[i], i) for kind, i in self.extreme_steps()]
+        paths = [bottom_wall_figure(
+            self.shell_points[self.bottom, 0], self.shell_points[self.wall, 1],
+            [(k, t, stress[i, :nb], stress[i, nb:nb + nw]) for k, t, i in picks],
+            "effective_stress_Pa", out_dir / "stress_distribution.png",
+            "effective stress at max / min bottom-centre stress (cf. the paper's Figure 8)"),
+            bottom_wall_figure(
+            self.fuel_points[self.fuel_bottom, 0], self.fuel_points[self.fuel_wall, 1],
+            [(k, t, pressure[i, :nf], pressure[i, nf:]) for k, t, i in picks],
+            "pressure_Pa", out_dir / "pressure_distribution.png",
+            "fuel pressure on the wetted bottom and wall (cf. the paper's Figure 9)",
+            wall_title="wetted wall")]
+        if self.baffles:
+            paths.append(baffle_stress_figure(self._baffle_peaks(stress),
+                                              out_dir / "baffle_stress_distribution.png",
+                                              "baffles at their peak stress "
+                                              "(cf. the paper's Figure 13)"))
+        if self.flow:
+            paths.append(flow_stages_figure(
+                [(t, x, v) for t, x, v, _ in self.flow], self.fuel_cells,
+                [shell for *_, shell in self.flow], self.radius,
+                max(float(x[:, 1].max()) for _, x, _, _ in self.flow),
+                out_dir / "flow_profiles.png",
+                f"{self.title}: flow at {len(self.flow)} stages (cf. the paper's Figures 10, 11)"))
+        return paths
+
+    def _baffle_peaks(self, stress: np.ndarray):
+        out, start = [], len(self.bottom) + len(self.wall)
+        for k, nodes in self.baffles:
+            block = stress[:, start:start + len(nodes)]
+            i = int(np.argmax(block.max(axis=1)))
+            out.append((k, self.t[i], self.shell_points[nodes, 0], block[i]))
+            start += len(nodes)
+        return out
