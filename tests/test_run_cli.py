@@ -2,13 +2,13 @@
 divergence of the paper's staggered scheme stopping cleanly with everything kept."""
 
 import json
-import shutil
 
 import meshio
 import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from conftest import restart_copy
 from tankfsi.cli import app
 from tankfsi.output.history import read_history
 
@@ -59,12 +59,7 @@ def test_run_writes_every_output(quick_run):
 def test_restart_reproduces_the_continuous_run(quick_run, tmp_path):
     """Checkpoints hold the whole state and both runs drop cached factorizations there, so the
     restarted history equals the continuous one (tolerance 1e-10 relative)."""
-    copy = tmp_path / "copy"
-    shutil.copytree(quick_run, copy)
-    result = CliRunner().invoke(app, ["run", "--restart",
-                                      str(copy / "checkpoints" / "step_0000040.npz"),
-                                      "--checkpoint-every", "40", "--quiet"])
-    assert result.exit_code == 0, result.output
+    copy = restart_copy(quick_run, tmp_path, step=40, every=40)
     a, b = read_history(quick_run / "history.csv"), read_history(copy / "history.csv")
     assert len(a["time_s"]) == len(b["time_s"])
     for column in a:

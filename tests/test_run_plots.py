@@ -3,12 +3,12 @@ functions on synthetic data, and a short coupled run that writes them, lands on 
 stages and keeps the figure data in its checkpoints (a restarted run draws the same figures)."""
 
 import json
-import shutil
 
 import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from conftest import restart_copy
 from tankfsi.cli import app
 from tankfsi.output.checkpoint import load_checkpoint
 from tankfsi.plots import baffle_stress_figure, bottom_wall_figure, flow_stages_figure
@@ -89,12 +89,7 @@ def test_run_writes_the_distribution_and_flow_figures(short_run):
 
 
 def test_restart_keeps_the_figure_data(short_run, tmp_path):
-    copy = tmp_path / "copy"
-    shutil.copytree(short_run, copy)
-    result = CliRunner().invoke(app, ["run", "--restart",
-                                      str(copy / "checkpoints" / "step_0000020.npz"),
-                                      "--checkpoint-every", "20", "--quiet"])
-    assert result.exit_code == 0, result.output
+    copy = restart_copy(short_run, tmp_path, step=20, every=20)
     a = load_checkpoint(short_run / "checkpoints" / "step_0000060.npz")
     b = load_checkpoint(copy / "checkpoints" / "step_0000060.npz")
     for key in (k for k in a if k.startswith("rec_fig_")):
