@@ -10,18 +10,14 @@ from __future__ import annotations
 from typing import Callable
 
 from .case import Case, resolved_toml
+from .registry import registrar
 from .runfolder import RunFolder
 
 Analysis = Callable[[Case, RunFolder], dict]
 ANALYSES: dict[str, Analysis] = {}
 
 
-def register(name: str):
-    def wrap(func: Analysis) -> Analysis:
-        ANALYSES[name] = func
-        return func
-
-    return wrap
+register = registrar(ANALYSES)
 
 
 def get_analysis(name: str) -> Analysis:
@@ -35,12 +31,8 @@ def _load_all() -> None:
     """Import the modules that register analyses (kept lazy: they pull in numba kernels)."""
     import importlib
 
-    for module in ("tankfsi.analyses_structure", "tankfsi.timeloop"):
-        try:
-            importlib.import_module(module)
-        except ModuleNotFoundError as err:
-            if err.name != module:
-                raise
+    for module in ("tankfsi.shells.analysis", "tankfsi.timeloop"):
+        importlib.import_module(module)
 
 
 @register("mesh")

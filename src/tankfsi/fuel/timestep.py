@@ -20,15 +20,12 @@ from typing import Callable
 import numpy as np
 
 from ..case import Fuel, Numerics
+from ..registry import registrar
 
 TIME_STEP_RULES: dict[str, Callable[["TimeStepContext"], float]] = {}
 
 
-def rule(name: str):
-    def register(f):
-        TIME_STEP_RULES[name] = f
-        return f
-    return register
+rule = registrar(TIME_STEP_RULES)
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..registry import registrar
 from .display import shown, with_unit
 from .numbers import StudyNumbers
 from .published import Statement
@@ -42,12 +43,7 @@ Check = Callable[[StudyNumbers], tuple[bool | None, str]]
 CHECKS: dict[str, Check] = {}
 
 
-def check(statement_id: str):
-    def wrap(func: Check) -> Check:
-        CHECKS[statement_id] = func
-        return func
-
-    return wrap
+check = registrar(CHECKS)
 
 
 def verdicts(numbers: StudyNumbers, statements: dict[str, Statement],
