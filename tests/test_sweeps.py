@@ -114,3 +114,17 @@ def test_sweep_refuses_foreign_folder(tmp_path, cases_dir):
     bad.write_text('base = "x.toml"\nunknown = 1\n')
     result = CliRunner().invoke(app, ["sweep", str(bad), "-o", str(tmp_path / "o2")])
     assert result.exit_code == 2 and "unknown" in result.output
+
+
+def test_registered_analyses_include_static(tmp_path, cases_dir):
+    """The sweeps can run every CLI analysis by name; 'static' is `tankfsi static`'s code path
+    (nonlinear static centre deflection 4.5-5.5 mm for the paper tank: tests/test_shell_tank)."""
+    from tankfsi.analyses import ANALYSES, get_analysis
+    from tankfsi.case import load_case
+    from tankfsi.runfolder import RunFolder
+
+    static = get_analysis("static")
+    assert {"mesh", "static", "run"} <= set(ANALYSES)
+    summary = static(load_case(cases_dir / "paper" / "no_baffle.toml"), RunFolder(tmp_path / "s"))
+    assert (tmp_path / "s" / "static.json").is_file()
+    assert -5.5e-3 < summary["bottom_centre_deflection_m"] < -4.5e-3

@@ -16,15 +16,15 @@ import time
 from contextlib import contextmanager
 from typing import Annotated
 
-import numpy as np
 import typer
 
 from ..case import Case, resolved_toml
 from ..coupling.added_mass import tank_added_mass
 from ..mesh import tank_meshes
 from ..modal import mode_set, plot_mode_shapes
-from ..shells import ConvergenceError, ShellError, shell_stresses, solve_static
-from ..shells.build import case_structure, full_body_force, hydrostatic_load, newton_options
+from ..shells import ConvergenceError, ShellError, solve_static
+from ..shells.analysis import plate_rigidity, static_analysis
+from ..shells.build import case_structure, hydrostatic_load, newton_options
 from .common import (EXIT_DIVERGED, CaseArg, OutputOpt, OverwriteOpt, QuietOpt, SetOpt, fail,
                      open_folder, out, read_case)
 
@@ -37,19 +37,8 @@ def static(case_file: CaseArg, output: OutputOpt, set_: SetOpt = None,
     """Static shell response to the hydrostatic fuel pressure of the boost (+ self-weight)."""
     case = read_case(case_file, set_)
     folder = open_folder(output, overwrite)
-    folder.write_text("case.resolved.toml", resolved_toml(case))
-    start = time.perf_counter()
     with _shell_errors():
-        fuel, mesh = tank_meshes(case)
-        structure = case_structure(case, mesh)
-        load = hydrostatic_load(case, structure, fuel)
-        result = solve_static(structure, load, increments, newton_options(case))
-        stresses = shell_stresses(structure, result.u)
-    summary = _static_summary(case, structure, result, stresses)
-    summary["wall_time_s"] = time.perf_counter() - start
-    folder.write_text("static.json", json.dumps(summary, indent=2))
-    folder.log(f"static: {case.numerics.structure_model}, centre deflection "
-               f"{summary['bottom_centre_deflection_m']:.6g} m")
+        summary = static_analysis(case, folder, increments)
     if not quiet:
         _print_static(summary, folder.file("static.json"))
 
@@ -178,45 +167,11 @@ class _shell_errors:
         return False
 
 
-def _plate_rigidity(case: Case, t: float) -> float:
-    m = case.structure
-    return m.youngs_modulus * t**3 / (12 * (1 - m.poisson_ratio**2))
-
 
 def _clamped_plate_frequency(case: Case, t: float) -> float:
     a = 0.5 * case.tank.diameter
-    return 10.2158 / (2 * math.pi * a**2) * math.sqrt(_plate_rigidity(case, t)
+    return 10.2158 / (2 * math.pi * a**2) * math.sqrt(plate_rigidity(case, t)
                                                        / (case.structure.density * t))
-
-
-def _static_summary(case, structure, result, stresses) -> dict:
-    mesh = structure.mesh
-    a, t = 0.5 * case.tank.diameter, case.tank.bottom_thickness
-    g_z = float(full_body_force(case)[1])
-    q = case.fuel.density * (-g_z) * case.fuel.fill_height + case.structure.density * t * (-g_z)
-    D = _plate_rigidity(case, t)
-    centre = int(mesh.supports["axis"][0])
-    bottom = mesh.part_elements("bottom")
-    surface = {k: float(v[bottom].max()) for k, v in stresses.element_nodal_von_mises.items()}
-    return {
-        "model": case.numerics.structure_model,
-        "n_elements": int(len(mesh.elements)), "n_equations": structure.dofs.n_equations,
-        "bottom_pressure_pa": case.fuel.density * (-g_z) * case.fuel.fill_height,
-        "bottom_centre_deflection_m": float(result.u[3 * centre + 1]),
-        "linear_analytic_centre_deflection_m": -q * a**4 / (64 * D),
-        "bottom_max_von_mises_pa": surface,
-        "linear_analytic_edge_surface_stress_pa": 3 * q * a**2 / (4 * t**2),
-        "linear_analytic_centre_surface_stress_pa": 3 * (1 + case.structure.poisson_ratio)
-        * q * a**2 / (8 * t**2),
-        "max_von_mises_pa": {k: float(v.max()) for k, v in stresses.nodal_von_mises.items()},
-        "max_von_mises_integration_points_pa": {k: float(v.max())
-                                                for k, v in stresses.von_mises.items()},
-        "parts_max_displacement_m": {
-            name: float(np.hypot(result.u[3 * mesh.part_nodes(name)],
-                                 result.u[3 * mesh.part_nodes(name) + 1]).max())
-            for name in mesh.parts if len(mesh.part_elements(name))},
-        "load_factors": result.load_factors, "newton_iterations": result.iterations,
-    }
 
 
 def _print_static(s: dict, path) -> None:

@@ -1,0 +1,72 @@
+"""The static analysis of the tank shell (`tankfsi static` and the sweeps' "static"): the
+nonlinear (or linear) response to the hydrostatic fuel pressure of the accelerating frame,
+p = rho_F a (H_F - z), on the bottom, the wall up to H_F and both faces of every baffle, plus
+self-weight, by load stepping; summarised next to the linear clamped-plate formulas."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+
+from ..analyses import register
+from ..case import Case, resolved_toml
+from ..mesh import tank_meshes
+from ..runfolder import RunFolder
+from .build import case_structure, full_body_force, hydrostatic_load, newton_options
+from .static import solve_static
+from .stress import shell_stresses
+
+
+def plate_rigidity(case: Case, t: float) -> float:
+    """D = E t^3 / (12 (1 - nu^2))."""
+    m = case.structure
+    return m.youngs_modulus * t**3 / (12 * (1 - m.poisson_ratio**2))
+
+
+@register("static")
+def static_analysis(case: Case, folder: RunFolder, increments: int = 10) -> dict:
+    """Solve, write `static.json` (and the resolved case) into the folder, return the summary."""
+    start = time.perf_counter()
+    folder.write_text("case.resolved.toml", resolved_toml(case))
+    fuel, mesh = tank_meshes(case)
+    structure = case_structure(case, mesh)
+    load = hydrostatic_load(case, structure, fuel)
+    result = solve_static(structure, load, increments, newton_options(case))
+    summary = static_summary(case, structure, result, shell_stresses(structure, result.u))
+    summary["wall_time_s"] = time.perf_counter() - start
+    folder.write_text("static.json", json.dumps(summary, indent=2))
+    folder.log(f"static: {case.numerics.structure_model}, centre deflection "
+               f"{summary['bottom_centre_deflection_m']:.6g} m")
+    return summary
+
+
+def static_summary(case, structure, result, stresses) -> dict:
+    mesh = structure.mesh
+    a, t = 0.5 * case.tank.diameter, case.tank.bottom_thickness
+    g_z = float(full_body_force(case)[1])
+    q = case.fuel.density * (-g_z) * case.fuel.fill_height + case.structure.density * t * (-g_z)
+    D = plate_rigidity(case, t)
+    centre = int(mesh.supports["axis"][0])
+    bottom = mesh.part_elements("bottom")
+    surface = {k: float(v[bottom].max()) for k, v in stresses.element_nodal_von_mises.items()}
+    return {
+        "model": case.numerics.structure_model,
+        "n_elements": int(len(mesh.elements)), "n_equations": structure.dofs.n_equations,
+        "bottom_pressure_pa": case.fuel.density * (-g_z) * case.fuel.fill_height,
+        "bottom_centre_deflection_m": float(result.u[3 * centre + 1]),
+        "linear_analytic_centre_deflection_m": -q * a**4 / (64 * D),
+        "bottom_max_von_mises_pa": surface,
+        "linear_analytic_edge_surface_stress_pa": 3 * q * a**2 / (4 * t**2),
+        "linear_analytic_centre_surface_stress_pa": 3 * (1 + case.structure.poisson_ratio)
+        * q * a**2 / (8 * t**2),
+        "max_von_mises_pa": {k: float(v.max()) for k, v in stresses.nodal_von_mises.items()},
+        "max_von_mises_integration_points_pa": {k: float(v.max())
+                                                for k, v in stresses.von_mises.items()},
+        "parts_max_displacement_m": {
+            name: float(np.hypot(result.u[3 * mesh.part_nodes(name)],
+                                 result.u[3 * mesh.part_nodes(name) + 1]).max())
+            for name in mesh.parts if len(mesh.part_elements(name))},
+        "load_factors": result.load_factors, "newton_iterations": result.iterations,
+    }
