@@ -25,6 +25,10 @@ OutputOpt = Annotated[Path, typer.Option("-o", "--output", help="output folder")
 OverwriteOpt = Annotated[bool, typer.Option("--overwrite",
                                             help="replace an existing tankfsi output folder")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="no progress output")]
+SchedulerOpt = Annotated[str | None, typer.Option(
+    help="address of a running Dask scheduler (default: a local cluster)")]
+WorkersOpt = Annotated[int | None, typer.Option(help="local Dask workers (default: one per core)")]
+RetryFailedOpt = Annotated[bool, typer.Option(help="run failed cases again")]
 
 EXIT_INPUT = 2  # bad case file, bad option, refused output folder
 EXIT_UNAVAILABLE = 3  # the requested analysis is not available in this version

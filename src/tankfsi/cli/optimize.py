@@ -10,15 +10,14 @@ import typer
 
 from ..case import CaseError
 from ..sweeps import SweepFolderError
-from .common import OutputOpt, QuietOpt, console, fail, out, progress_bar
+from .common import (OutputOpt, QuietOpt, SchedulerOpt, WorkersOpt, console, fail, out,
+                     progress_bar)
 
 
 def optimize(spec_file: Annotated[Path, typer.Argument(help="optimisation spec (TOML)")],
              output: OutputOpt,
-             scheduler: Annotated[str | None, typer.Option(
-                 help="address of a running Dask scheduler (default: a local cluster)")] = None,
-             workers: Annotated[int | None, typer.Option(
-                 help="local workers (default: one per core)")] = None,
+             scheduler: SchedulerOpt = None,
+             workers: WorkersOpt = None,
              quiet: QuietOpt = False) -> None:
     """Search baffle designs (grid, then local refinement); rerun the same command to resume."""
     from ..optimize import OptimizeError, run_optimization

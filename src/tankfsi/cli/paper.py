@@ -7,7 +7,8 @@ from typing import Annotated
 import typer
 
 from ..sweeps import SweepFolderError
-from .common import OutputOpt, QuietOpt, fail, out, progress_bar
+from .common import (OutputOpt, QuietOpt, RetryFailedOpt, SchedulerOpt, WorkersOpt, fail, out,
+                     progress_bar)
 
 STUDY_CASES = {False: 24, True: 7}  # 6 + 18 runs; reduced: 3 + 4
 
@@ -18,11 +19,9 @@ def paper(output: OutputOpt,
           reduced: Annotated[bool, typer.Option(
               help="7 runs instead of 24 (0/1/2 baffles, 2 x 2 one-baffle grid; for tests)")
           ] = False,
-          workers: Annotated[int | None, typer.Option(
-              help="local Dask workers (default: one per core)")] = None,
-          scheduler: Annotated[str | None, typer.Option(
-              help="address of a running Dask scheduler (default: a local cluster)")] = None,
-          retry_failed: Annotated[bool, typer.Option(help="run failed cases again")] = False,
+          workers: WorkersOpt = None,
+          scheduler: SchedulerOpt = None,
+          retry_failed: RetryFailedOpt = False,
           report_only: Annotated[bool, typer.Option(
               help="rebuild OUT/report from the finished runs in OUT; run nothing")] = False,
           quiet: QuietOpt = False) -> None:

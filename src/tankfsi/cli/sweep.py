@@ -11,17 +11,15 @@ import typer
 from ..case import CaseError
 from ..sweeps import (SweepFolderError, claim_sweep_folder, expand, pending_cases, read_spec,
                       record_invalid, run_cases, write_results)
-from .common import OutputOpt, QuietOpt, fail, out, progress_bar
+from .common import (OutputOpt, QuietOpt, RetryFailedOpt, SchedulerOpt, WorkersOpt, fail, out,
+                     progress_bar)
 
 
 def sweep(spec_file: Annotated[Path, typer.Argument(help="sweep spec (TOML)")],
           output: OutputOpt,
-          scheduler: Annotated[str | None, typer.Option(
-              help="address of a running Dask scheduler (default: a local cluster)")] = None,
-          workers: Annotated[int | None, typer.Option(
-              help="local workers (default: one per core)")] = None,
-          retry_failed: Annotated[bool, typer.Option(
-              help="run failed cases again")] = False,
+          scheduler: SchedulerOpt = None,
+          workers: WorkersOpt = None,
+          retry_failed: RetryFailedOpt = False,
           quiet: QuietOpt = False) -> None:
     """Run a base case over a grid of overrides; rerun the same command to resume."""
     try:
