@@ -170,9 +170,9 @@ def model_state(model: Model) -> dict[str, np.ndarray]:
     """Everything the next steps depend on (checkpoint): the fuel's t, x, v^n, v^{n-1}, p;
     the structure's u, v, a; the wall velocities of the last two levels."""
     st = model.fuel.state
-    (t0, w0), (t1, w1) = (model.wall._levels * 2)[-2:]
+    times, velocities = zip(*model.wall.levels)
     out = {"fuel_t": st.t, "fuel_points": st.points, "fuel_v": st.v, "fuel_v_prev": st.v_prev,
-           "fuel_p": st.p, "wall_t": np.array([t0, t1]), "wall_v": np.stack([w0, w1])}
+           "fuel_p": st.p, "wall_t": np.array(times), "wall_v": np.stack(velocities)}
     return out | {f"structure_{k}": v for k, v in model.partner.snapshot().items()}
 
 
@@ -184,14 +184,14 @@ def restore_state(model: Model, data: dict) -> None:
                                  data["fuel_p"].copy())
     model.partner.restore({k[len("structure_"):]: v for k, v in data.items()
                            if k.startswith("structure_")})
-    model.wall._levels = [(float(t), v.copy()) for t, v in zip(data["wall_t"], data["wall_v"])]
+    model.wall.levels = list(zip(data["wall_t"], data["wall_v"]))
 
 
 def reset_caches(model: Model) -> None:
     """Forget cached factorizations (they only speed up the solves); done at every checkpoint
     so that a restarted run repeats the continuous one operation for operation."""
     model.scheme.reset()
-    model.fuel.pressure_solver._stale = True  # its LU is refreshed at the next solve
+    model.fuel.pressure_solver.reset()
 
 
 def check_state(model: Model, t: float) -> None:

@@ -67,6 +67,15 @@ class CoupledWall:
     def set(self, t: float, v_wall: np.ndarray) -> None:
         self._levels = [*self._levels[-1:], (t, v_wall)]
 
+    @property
+    def levels(self) -> list[tuple[float, np.ndarray]]:
+        """(t, v_wall) of the last two levels, oldest first (checkpoints)."""
+        return list(self._levels)
+
+    @levels.setter
+    def levels(self, levels: list[tuple[float, np.ndarray]]) -> None:
+        self._levels = [(float(t), np.array(v)) for t, v in levels][-2:]
+
     def velocity(self, t: float) -> np.ndarray:
         for level, v in self._levels:
             if abs(level - t) <= 1e-12 * max(1.0, abs(t)):

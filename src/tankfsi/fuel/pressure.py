@@ -53,6 +53,10 @@ class PressureSolver:
         self._stale = True
         self._history: list[np.ndarray] = []  # last two reduced solutions (initial guess)
 
+    def reset(self) -> None:
+        """Forget the kept factorization: the next solve refactors (checkpoints, D45)."""
+        self._stale = True
+
     def assemble(self, H_elements: np.ndarray) -> None:
         add_element_matrices(self.data, self.pattern.scatter, H_elements)
 
