@@ -64,8 +64,8 @@ def test_bad_case_is_refused_cleanly(name, command, tmp_path):
     result = CliRunner().invoke(app, args)
     message = result.output
     assert result.exit_code == 2, message
-    assert "Traceback" not in message and result.exception is None or isinstance(
-        result.exception, SystemExit)
+    assert "Traceback" not in message
+    assert result.exception is None or isinstance(result.exception, SystemExit)
     assert f"field `{field}`" in message, message
     assert message.count("\n") < 12  # one short paragraph, not a dump
     assert not out.exists()
