@@ -20,6 +20,7 @@ import tomli_w
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
                       model_validator)
 
+from . import heads
 from .consistency import consistency_problems
 from .geometry import TankGeometry, baffle_list, order_from_free_surface
 from .load import read_acceleration_table
@@ -33,20 +34,59 @@ class Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+def _head_shorthand(value: Any) -> Any:
+    """`tank.bottom = "hemispherical"` stands for `[tank.bottom] shape = "hemispherical"`."""
+    return {"shape": value} if isinstance(value, str) else value
+
+
+class TankHead(Section):
+    """One end of the tank (D122): a flat plate (the paper's) or a head that meets the wall
+    tangentially."""
+
+    shape: Literal["flat", "hemispherical", "ellipsoidal", "torispherical"] = Field(
+        "flat", description="'flat' plate (paper), 'hemispherical' (depth R), 'ellipsoidal' "
+        "(depth R / aspect_ratio), 'torispherical' (spherical crown + toroidal knuckle)")
+    aspect_ratio: Positive = Field(
+        2.0, description="ellipsoidal: R / depth, - (2 = the 2:1 head; > sqrt 2 puts the "
+        "equator in hoop compression under internal pressure)")
+    crown_radius: Positive | None = Field(
+        None, description="torispherical: crown (dish) radius R_c > R, m; default the tank "
+        "diameter D (the DIN 28011 'Kloepper' head)")
+    knuckle_radius: Positive | None = Field(
+        None, description="torispherical: knuckle radius r_k < R, m; default 0.1 D (Kloepper)")
+
+
+Head = Annotated[TankHead, BeforeValidator(_head_shorthand)]
+
+
 class Tank(Section):
-    """Cylindrical tank (paper Figure 1, Table I)."""
+    """Cylindrical tank (paper Figure 1, Table I) with flat or domed ends (D122)."""
 
     diameter: Positive = Field(0.4, description="inner diameter D, m")
-    height: Positive = Field(1.0, description="height H (bottom plate to top plate), m")
+    height: Positive = Field(1.0, description="overall height H, from the lowest point of the "
+                             "bottom to the highest point of the top (flat ends: bottom plate "
+                             "to top plate), m")
+    bottom: Head = Field(TankHead(), description="bottom end: a shape name, or a table with "
+                         "shape and its parameters")
+    top: Head = Field(TankHead(), description="top end: a shape name, or a table with shape "
+                      "and its parameters")
     wall_thickness: Positive = Field(0.0025, description="cylindrical wall thickness t, m")
     bottom_thickness: Positive = Field(0.0025, description="bottom plate thickness, m")
     top_thickness: Positive = Field(0.0025, description="top plate thickness, m")
     edge_support: Literal["clamped", "pinned"] = Field(
         "clamped",
-        description="support of the two circumferential edges where the top and bottom plates "
-        "meet the wall: 'clamped' = all DOFs fixed (paper: fixed to the vehicle); 'pinned' = "
-        "displacements fixed, rotation free",
+        description="support of the two circumferential edges where the top and bottom ends "
+        "meet the wall (for a domed end, its junction ring with the cylinder, D122): 'clamped' "
+        "= all DOFs fixed (paper: fixed to the vehicle); 'pinned' = displacements fixed, "
+        "rotation free (the end and the wall keep one rotation)",
     )
+
+    def head(self, end: str) -> heads.Head:
+        """The resolved geometry of the 'bottom' or 'top' end."""
+        spec: TankHead = getattr(self, end)
+        return heads.Head(spec.shape, 0.5 * self.diameter, spec.aspect_ratio,
+                          spec.crown_radius or self.diameter,
+                          spec.knuckle_radius or 0.1 * self.diameter)
 
 
 class StructureMaterial(Section):
@@ -70,7 +110,8 @@ class Fuel(Section):
     viscosity: Positive = Field(
         8.15e-4, description="dynamic viscosity mu, Pa s (Table I calls it kinematic)"
     )
-    fill_height: Positive = Field(0.9, description="fill height H_F above the bottom, m")
+    fill_height: Positive = Field(0.9, description="fill height H_F above the lowest point of "
+                                  "the bottom, m")
     compressible: bool = Field(
         False, description="weakly compressible fuel: pressure mass term from the bulk modulus "
         "(semi-implicit coupling only, D46)"
@@ -295,7 +336,10 @@ class Case(Section):
             radius=0.5 * self.tank.diameter,
             height=self.tank.height,
             fill_height=self.fuel.fill_height,
-            baffles=order_from_free_surface(baffle_list(self.baffles, self.fuel.fill_height)),
+            baffles=order_from_free_surface(baffle_list(self.baffles, self.fuel.fill_height,
+                                                        self.tank.head("bottom").depth)),
+            bottom=self.tank.head("bottom"),
+            top=self.tank.head("top"),
         )
 
 

@@ -53,7 +53,20 @@ thickness = 0.003      # m
 ```
 
 Baffle k = 1 is the one nearest the free surface (Table III numbering).
-Checks made before any work: fill height below the tank height; every baffle inside the fuel
+
+The tank ends are the paper's flat plates unless `tank.bottom` / `tank.top` name a head
+(D122): `bottom = "hemispherical"`, or a table such as
+
+```toml
+[tank.bottom]
+shape = "torispherical"
+crown_radius = 0.4     # R_c, m (default D)
+knuckle_radius = 0.04  # r_k, m (default 0.1 D)
+```
+
+Heights (`tank.height`, `fuel.fill_height`, baffle heights) are measured from the lowest point
+of the bottom; the free surface and the baffles must lie in the cylindrical part.
+Checks made before any work: fill height below the tank height (the top head's junction); every baffle inside the fuel
 and clear of the bottom, the free surface and the other baffles by more than its thickness plus
 one element; 0 < D_B < D; positive thicknesses and moduli; -1 < nu < 0.5; end time > 0; load
 along the axis for an axisymmetric model; and so on (`src/tankfsi/consistency.py`).
@@ -93,6 +106,9 @@ def _section(name: str, model: type[BaseModel]) -> list[str]:
     for key, info in model.model_fields.items():
         ann = info.annotation
         if isinstance(ann, type) and issubclass(ann, BaseModel):
+            if name:  # a nested table (tank.bottom): its own section follows
+                lines.append(f"| `{key}` | table | flat | {info.description or ''}; see "
+                             f"`[{name}.{key}]` | |")
             continue
         dotted = f"{name}.{key}" if name else key
         lines.append(f"| `{key}` | {_type_name(ann)} | {_default(info)} | "
@@ -108,6 +124,9 @@ def render_case_reference() -> str:
         if isinstance(ann, type) and issubclass(ann, BaseModel):
             out += _section(key, ann)
             for sub_key, sub in ann.model_fields.items():
+                if isinstance(sub.annotation, type) and issubclass(sub.annotation, BaseModel):
+                    out += _section(f"{key}.{sub_key}", sub.annotation)
+                    continue
                 inner = [a for a in typing.get_args(sub.annotation) if a is not type(None)]
                 for a in inner:
                     for b in (typing.get_args(a) or (a,)):

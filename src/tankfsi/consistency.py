@@ -24,19 +24,54 @@ MAX_FUEL_CELLS = 2_000_000
 
 def consistency_problems(case: Case) -> list[Problem]:
     problems: list[Problem] = []
-    for check in (_tank_and_fill, _baffle_definition, _baffle_positions, _load, _numerics,
+    for check in (_heads, _tank_and_fill, _baffle_definition, _baffle_positions, _load, _numerics,
                   _output, _initial, _model):
         problems += check(case)
     return problems
 
 
+def _heads(case: Case) -> list[Problem]:
+    """Each end's parameters (D122); the two heads must leave a cylinder between them."""
+    t, radius = case.tank, 0.5 * case.tank.diameter
+    out = []
+    for end in ("bottom", "top"):
+        spec = getattr(t, end)
+        if spec.shape == "torispherical":
+            head = t.head(end)
+            if not head.crown_radius > radius:
+                out.append((f"tank.{end}.crown_radius", head.crown_radius,
+                            f"must exceed the tank radius R = {radius:g} m (R_c = R is the "
+                            "hemispherical head: use shape = 'hemispherical')"))
+            if not head.knuckle_radius < radius:
+                out.append((f"tank.{end}.knuckle_radius", head.knuckle_radius,
+                            f"must be below the tank radius R = {radius:g} m"))
+    if out:
+        return out
+    depths = t.head("bottom").depth + t.head("top").depth
+    if depths >= t.height:
+        out.append(("tank.height", t.height,
+                    f"the two ends are {depths:g} m deep together and leave no cylinder: "
+                    f"needs tank.height > {depths:g} m"))
+    return out
+
+
 def _tank_and_fill(case: Case) -> list[Problem]:
     t, f = case.tank, case.fuel
     out = []
-    if f.fill_height >= t.height:
+    if _heads(case):
+        return out
+    top, bottom = t.height - t.head("top").depth, t.head("bottom").depth
+    if f.fill_height >= top:
+        where = ("tank.height" if top == t.height
+                 else "the top head's junction with the wall")
         out.append(("fuel.fill_height", f.fill_height,
-                    f"must be below tank.height = {t.height} m (the free surface needs ullage); "
-                    f"use a value in (0, {t.height})"))
+                    f"must be below {where} = {top:g} m (the free surface needs ullage in the "
+                    f"cylinder); use a value in ({bottom:g}, {top:g})"))
+    if bottom > 0 and f.fill_height <= bottom + case.numerics.element_size:
+        out.append(("fuel.fill_height", f.fill_height,
+                    f"the free surface must lie in the cylinder, more than one element above "
+                    f"the bottom head's junction with the wall: needs fill_height > "
+                    f"{bottom + case.numerics.element_size:g} m"))
     radius = 0.5 * t.diameter
     for name in ("wall_thickness", "bottom_thickness", "top_thickness"):
         value = getattr(t, name)
@@ -70,7 +105,8 @@ def _baffle_positions(case: Case) -> list[Problem]:
     b = case.baffles
     if b.items is None and b.heights is None and b.count > 0:
         return _uniform_spacing(case)
-    listed = baffle_list(b, fill)
+    base = case.tank.head("bottom").depth if not _heads(case) else 0.0
+    listed = baffle_list(b, fill, base)
 
     def field(j: int, key: str) -> str:
         if b.items is not None:
@@ -84,10 +120,12 @@ def _baffle_positions(case: Case) -> list[Problem]:
             out.append((field(j, "hole_diameter"), baffle.hole_diameter,
                         f"must lie in (0, tank.diameter = {diameter} m)"))
         clear = baffle.thickness + cell
-        if baffle.height <= clear:
+        if baffle.height <= base + clear:
+            where = "the bottom" if base == 0 else "the bottom head's junction (baffles sit in the cylinder)"
             out.append((field(j, "height"), baffle.height,
-                        f"baffle at {baffle.height:g} m is too close to the bottom: needs "
-                        f"height > t_B + one element = {clear:g} m"))
+                        f"baffle at {baffle.height:g} m is too close to {where}: needs "
+                        f"height > {'' if base == 0 else f'{base:g} m + '}t_B + one element = "
+                        f"{base + clear:g} m"))
         if baffle.height >= fill - clear:
             out.append((field(j, "height"), baffle.height,
                         f"baffle at {baffle.height:g} m must be inside the fuel, below the free "
@@ -111,9 +149,10 @@ def _uniform_spacing(case: Case) -> list[Problem]:
     if not 0 < b.hole_diameter < case.tank.diameter:
         out.append(("baffles.hole_diameter", b.hole_diameter,
                     f"must lie in (0, tank.diameter = {case.tank.diameter} m)"))
-    gap, need = fill / (b.count + 1), b.thickness + cell
+    base = case.tank.head("bottom").depth if not _heads(case) else 0.0
+    gap, need = (fill - base) / (b.count + 1), b.thickness + cell
     if gap <= need:
-        fit = max(0, math.ceil(fill / need) - 2)
+        fit = max(0, math.ceil((fill - base) / need) - 2)
         out.append(("baffles.count", b.count,
                     f"{b.count} uniformly spaced baffles are {gap:g} m apart; each needs more "
                     f"than t_B + one element = {need:g} m of clearance: use at most {fit} "

@@ -8,7 +8,9 @@ bottom. Baffle number k = 1 is the one nearest the free surface, as in the paper
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+from .heads import Head
 
 
 @dataclass(frozen=True)
@@ -32,27 +34,50 @@ class TankGeometry:
     height: float
     fill_height: float
     baffles: tuple[Baffle, ...]  # k = 1 (nearest the free surface) first
+    bottom: Head = field(default=None)  # type: ignore[assignment]  # flat when not given
+    top: Head = field(default=None)  # type: ignore[assignment]
+
+    def __post_init__(self):
+        for end in ("bottom", "top"):
+            if getattr(self, end) is None:
+                object.__setattr__(self, end, Head("flat", self.radius))
+
+    @property
+    def bottom_junction(self) -> float:
+        """Height of the bottom end's junction with the cylinder (0 for a flat bottom), m."""
+        return self.bottom.depth
+
+    @property
+    def top_junction(self) -> float:
+        """Height of the top end's junction with the cylinder (H for a flat top), m."""
+        return self.height - self.top.depth
 
     @property
     def fuel_volume(self) -> float:
-        """Fuel volume pi R^2 H_F (baffles are zero-thickness slits in the fuel mesh)."""
-        return math.pi * self.radius**2 * self.fill_height
+        """Fuel volume: the bottom head's plus pi R^2 (H_F - its depth); pi R^2 H_F for a flat
+        bottom (baffles are zero-thickness slits in the fuel mesh)."""
+        return self.bottom.volume + math.pi * self.radius**2 * (self.fill_height
+                                                                 - self.bottom_junction)
 
 
-def uniform_baffle_heights(count: int, fill_height: float) -> list[float]:
+def uniform_baffle_heights(count: int, fill_height: float, base: float = 0.0) -> list[float]:
     """Uniform spacing rule: the bottom, the baffles and the free surface are equally spaced.
 
-    H_B,j = j H_F / (n + 1), j = 1..n counted from the bottom (decision D3 in docs/decisions.md).
+    H_B,j = j H_F / (n + 1), j = 1..n counted from the bottom (decision D3 in docs/decisions.md);
+    above a domed bottom the spacing starts at its junction with the wall, `base` (D123):
+    H_B,j = base + j (H_F - base) / (n + 1).
     """
-    return [j * fill_height / (count + 1) for j in range(1, count + 1)]
+    return [base + j * (fill_height - base) / (count + 1) for j in range(1, count + 1)]
 
 
-def baffle_list(b, fill_height: float) -> list[Baffle]:
+def baffle_list(b, fill_height: float, base: float = 0.0) -> list[Baffle]:
     """The baffles of a case's `baffles` section (any order): explicit `items`, or `count`
-    at `heights` (default: the uniform spacing rule); consistency is checked elsewhere."""
+    at `heights` (default: the uniform spacing rule above `base`, the bottom junction's
+    height); consistency is checked elsewhere."""
     if b.items is not None:
         return [Baffle(i.height, i.hole_diameter, i.thickness) for i in b.items]
-    heights = b.heights if b.heights is not None else uniform_baffle_heights(b.count, fill_height)
+    heights = (b.heights if b.heights is not None
+               else uniform_baffle_heights(b.count, fill_height, base))
     return [Baffle(h, b.hole_diameter, b.thickness) for h in heights]
 
 

@@ -88,9 +88,10 @@ def _timed(timings: dict, key: str):
 def modes_summary(case, structure, added_mass, sets, figures) -> dict:
     by = {(s.kind, s.state): s for s in sets}
     summary = {"model": case.numerics.structure_model,
-               "n_equations": structure.dofs.n_equations,
-               "analytic_clamped_plate_f1_hz": clamped_plate_frequency(
-                   case, case.tank.bottom_thickness)}
+               "n_equations": structure.dofs.n_equations}
+    if case.tank.head("bottom").flat:  # the textbook reference of the paper's flat bottom
+        summary["analytic_clamped_plate_f1_hz"] = clamped_plate_frequency(
+            case, case.tank.bottom_thickness)
     if ("dry", "undeformed") in by:  # the keys of the dry analysis (issue 3)
         summary["undeformed_frequencies_hz"] = by["dry", "undeformed"].frequencies.tolist()
         summary["loaded_frequencies_hz"] = by["dry", "prestressed"].frequencies.tolist()

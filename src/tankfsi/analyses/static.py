@@ -40,6 +40,7 @@ def static_analysis(case: Case, folder: RunFolder, increments: int = 10) -> dict
     result = solve_static(structure, load, increments, newton_options(case))
     stresses = structure_stresses(structure, result.u)
     summary = static_summary(case, structure, result, stresses)
+    summary |= equilibrium(case, structure, fuel, load, result.u)
     summary["figures"] = write_deformed_shape(structure, result.u, stresses, folder,
                                               case.title)
     summary["wall_time_s"] = time.perf_counter() - start
@@ -51,10 +52,8 @@ def static_analysis(case: Case, folder: RunFolder, increments: int = 10) -> dict
 
 def static_summary(case, structure, result, stresses) -> dict:
     mesh = structure.mesh
-    a, t = 0.5 * case.tank.diameter, case.tank.bottom_thickness
     g_z = float(full_body_force(case, mesh)[mesh.space.vertical])
-    q = case.fuel.density * (-g_z) * case.fuel.fill_height + case.structure.density * t * (-g_z)
-    D = plate_rigidity(case, t)
+    p_bottom = case.fuel.density * (-g_z) * case.fuel.fill_height
     centre = bottom_centre(mesh)
     u = structure.translations(result.u)  # (n_nodes, dim)
     bottom = mesh.part_elements("bottom")
@@ -62,15 +61,11 @@ def static_summary(case, structure, result, stresses) -> dict:
     return {
         "model": case.numerics.structure_model,
         "n_elements": int(len(mesh.elements)), "n_equations": structure.dofs.n_equations,
-        "bottom_pressure_pa": case.fuel.density * (-g_z) * case.fuel.fill_height,
+        "bottom_pressure_pa": p_bottom,
         "bottom_centre_deflection_m": float(u[centre, mesh.space.vertical]),
-        "linear_analytic_centre_deflection_m": -q * a**4 / (64 * D),
         "bottom_max_von_mises_pa": surface,
         "bottom_centre_von_mises_pa": {k: float(v[centre])
                                        for k, v in stresses.nodal_von_mises.items()},
-        "linear_analytic_edge_surface_stress_pa": 3 * q * a**2 / (4 * t**2),
-        "linear_analytic_centre_surface_stress_pa": 3 * (1 + case.structure.poisson_ratio)
-        * q * a**2 / (8 * t**2),
         "max_von_mises_pa": {k: float(v.max()) for k, v in stresses.nodal_von_mises.items()},
         "max_von_mises_integration_points_pa": {k: float(v.max())
                                                 for k, v in stresses.von_mises.items()},
@@ -79,7 +74,42 @@ def static_summary(case, structure, result, stresses) -> dict:
                                        axis=1).max())
             for name in mesh.parts if len(mesh.part_elements(name))},
         "load_factors": result.load_factors, "newton_iterations": result.iterations,
+    } | analytic_references(case, -g_z)
+
+
+def analytic_references(case: Case, a: float) -> dict:
+    """The bottom's textbook reference under the 10 g fuel pressure at the bottom centre,
+    q = rho_F a H_F (+ self-weight): the linear clamped plate (flat bottom), or the membrane
+    stress at a domed bottom's apex, q R_1 / (2 t) with R_1 its radius of curvature there."""
+    t, head = case.tank.bottom_thickness, case.tank.head("bottom")
+    q = case.fuel.density * a * case.fuel.fill_height + case.structure.density * t * a
+    if not head.flat:
+        return {"membrane_apex_stress_pa": q * head.apex_radius / (2 * t)}
+    a_r, D = 0.5 * case.tank.diameter, plate_rigidity(case, t)
+    return {
+        "linear_analytic_centre_deflection_m": -q * a_r**4 / (64 * D),
+        "linear_analytic_edge_surface_stress_pa": 3 * q * a_r**2 / (4 * t**2),
+        "linear_analytic_centre_surface_stress_pa": 3 * (1 + case.structure.poisson_ratio)
+        * q * a_r**2 / (8 * t**2),
     }
+
+
+def equilibrium(case: Case, structure, fuel, load, u: np.ndarray) -> dict:
+    """The supports' total vertical reaction on the shell (from the internal forces at the
+    supported DOFs; upward positive under the boost) next to the weights in the frame of the
+    fuel (rho_F a V, V the fuel mesh's volume) and of the shell: their sum at equilibrium (the axisymmetric shell; 3D reports no reaction yet)."""
+    if not hasattr(structure, "internal_force_full"):
+        return {}
+    g = full_body_force(case, structure.mesh)
+    vertical = structure.mesh.space.vertical
+    residual = structure.internal_force_full(u) - load.force(structure, u)
+    fixed = structure.dofs.equation < 0
+    z = np.arange(structure.n_dofs) % structure.dofs.dofs_per_node == vertical
+    unit = structure.uniform_translation(np.eye(len(g))[vertical])
+    mass = float(unit @ (structure.full_mass() @ unit))
+    return {"support_reaction_z_n": float(residual[fixed & z].sum()),
+            "fuel_weight_in_frame_n": float(case.fuel.density * -g[vertical] * fuel.volume()),
+            "shell_weight_in_frame_n": float(mass * -g[vertical])}
 
 
 def write_deformed_shape(structure, u: np.ndarray, stresses, folder: RunFolder, title: str

@@ -88,8 +88,9 @@ def _print_modes(summary: dict, path) -> None:
             _say(f"  {k:4d} {m['frequency_hz']:9.2f}  {m['dominant_part']:16s}  {fuel}  "
                  f"{m['bottom_centre_uz']:17.3f}  {100 * m['boost_compliance_share']:10.1f}%"
                  + wave)
-    _say(f"  analytic clamped bottom plate (dry) f1 = 10.2158/(2 pi a^2) sqrt(D/(rho t)) = "
-         f"{summary['analytic_clamped_plate_f1_hz']:.2f} Hz")
+    if "analytic_clamped_plate_f1_hz" in summary:
+        _say(f"  analytic clamped bottom plate (dry) f1 = 10.2158/(2 pi a^2) sqrt(D/(rho t)) = "
+             f"{summary['analytic_clamped_plate_f1_hz']:.2f} Hz")
     _say(f"-> {path} ({', '.join(summary['figures'])}), {summary['wall_time_s']:.1f} s")
 
 
@@ -116,13 +117,20 @@ class _shell_errors:
 def _print_static(s: dict, path) -> None:
     _say(f"static ({s['model']} shell, {s['n_elements']} elements, {s['n_equations']} "
               f"equations), bottom pressure {s['bottom_pressure_pa'] / 1e3:.2f} kPa")
-    _say(f"  bottom centre deflection   {s['bottom_centre_deflection_m'] * 1e3:9.3f} mm   "
-              f"(linear analytic q a^4/(64 D): {s['linear_analytic_centre_deflection_m'] * 1e3:.3f}"
-              " mm)")
+    plate = "linear_analytic_centre_deflection_m" in s
+    reference = (f"   (linear analytic q a^4/(64 D): "
+                 f"{s['linear_analytic_centre_deflection_m'] * 1e3:.3f} mm)" if plate else "")
+    _say(f"  bottom centre deflection   {s['bottom_centre_deflection_m'] * 1e3:9.3f} mm{reference}")
     vm = s["bottom_max_von_mises_pa"]
+    reference = (f"linear analytic edge 3qa^2/(4t^2): "
+                 f"{s['linear_analytic_edge_surface_stress_pa'] / 1e6:.1f} MPa" if plate else
+                 f"membrane at the apex q R_1/(2t): {s['membrane_apex_stress_pa'] / 1e6:.2f} MPa")
     _say(f"  bottom max von Mises       inner {vm['inner'] / 1e6:.1f} MPa, outer "
-              f"{vm['outer'] / 1e6:.1f} MPa, mid {vm['mid'] / 1e6:.1f} MPa   (linear analytic "
-              f"edge 3qa^2/(4t^2): {s['linear_analytic_edge_surface_stress_pa'] / 1e6:.1f} MPa)")
+         f"{vm['outer'] / 1e6:.1f} MPa, mid {vm['mid'] / 1e6:.1f} MPa   ({reference})")
+    if "support_reaction_z_n" in s:
+        weight = s["fuel_weight_in_frame_n"] + s["shell_weight_in_frame_n"]
+        _say(f"  support reaction           {s['support_reaction_z_n']:.6g} N   (fuel + shell "
+             f"weight in the frame: {weight:.6g} N)")
     for name, d in s["parts_max_displacement_m"].items():
         _say(f"  {name:10s} max |u| {d * 1e3:9.4f} mm")
     _say(f"  Newton iterations per increment: {s['newton_iterations']} -> {path}")

@@ -19,7 +19,8 @@ from ..geometry import TankGeometry
 from ..space import AXISYMMETRIC
 from .core import (BASE_PARTS, BASE_TAGS, BOTTOM, FREE_SURFACE, WALL, AXIS, FuelMesh, ShellMesh,
                    baffle_face_tag, baffle_part_tag)
-from .grading import Segment, fuel_axes
+from . import dome
+from .grading import Segment, dome_split, fuel_axes, head_fractions
 from .parts import part_thicknesses
 
 
@@ -45,7 +46,22 @@ def fuel_mesh(geo: TankGeometry, element_size: float, edge_grading: float) -> Fu
         gmsh.model.mesh.generate(2)
         points, cells, ids = _read_nodes_and_quads()
         lines = {key: _curve_lines(tag, ids) for key, tag in curves.items()}
-    return _assemble(geo, r_segs, z_segs, points, cells, lines)
+    head = None
+    if not geo.bottom.flat:
+        points, cells, head = _domed_bottom(geo, r_segs, points, cells, lines, element_size,
+                                            edge_grading)
+    return _assemble(geo, r_segs, z_segs, points, cells, lines, head)
+
+
+def _domed_bottom(geo, r_segs, points, cells, lines, element_size, edge_grading):
+    """The fuel in the bottom head (D124) below the cylinder's bottom row, which becomes
+    interior. Returns the points, all cells and the {tag: facets} of the head and the axis."""
+    row = np.unique(np.concatenate([lines["h", i, 0].ravel() for i in range(len(r_segs))]))
+    row = row[np.argsort(points[row, 0])]
+    g = np.asarray(head_fractions(geo.bottom, element_size, edge_grading))
+    points, dome_cells, head_facets, axis_facets = dome.attach(
+        points, row, geo.bottom, dome_split(geo, element_size), g)
+    return points, np.vstack([cells, dome_cells]), {BOTTOM: head_facets, AXIS: axis_facets}
 
 
 def _build_blocks(r_segs: list[Segment], z_segs: list[Segment]) -> dict:
@@ -91,7 +107,7 @@ def _curve_lines(tag: int, ids: np.ndarray) -> np.ndarray:
     return ids[enodes[0].astype(np.int64)].reshape(-1, 2)
 
 
-def _assemble(geo, r_segs, z_segs, points, cells, lines) -> FuelMesh:
+def _assemble(geo, r_segs, z_segs, points, cells, lines, head=None) -> FuelMesh:
     cells = _counter_clockwise(points, cells)
     rs = [r_segs[0].x0] + [s.x1 for s in r_segs]
     zs = [z_segs[0].x0] + [s.x1 for s in z_segs]
@@ -106,8 +122,11 @@ def _assemble(geo, r_segs, z_segs, points, cells, lines) -> FuelMesh:
         add(lines["v", 0, j], AXIS)
         add(lines["v", nr, j], WALL)
     for i in range(nr):
-        add(lines["h", i, 0], BOTTOM)
+        if head is None:  # flat bottom; a domed one brings its own facets
+            add(lines["h", i, 0], BOTTOM)
         add(lines["h", i, nz], FREE_SURFACE)
+    for tag, head_facets in (head or {}).items():
+        add(head_facets, tag)
     tags = dict(BASE_TAGS)
     for k, baffle in enumerate(geo.baffles, start=1):
         j = zs.index(baffle.height)
@@ -183,17 +202,15 @@ def shell_mesh(geo: TankGeometry, fuel: FuelMesh, dry_element_size: float,
     `thickness` has keys 'bottom', 'wall', 'top' and 'baffle{k}'.
     """
     R, H, HF = geo.radius, geo.height, geo.fill_height
+    top_z = geo.top_junction
     bottom = _sorted_coords(fuel, ["bottom"], axis=0)
     wet_wall = _sorted_coords(fuel, ["wall"], axis=1)
-    n_dry = max(1, math.ceil((H - HF) / dry_element_size - 1e-9))
-    dry_wall = np.column_stack([np.full(n_dry, R), np.linspace(HF, H, n_dry + 1)[1:]])
-    n_top = max(1, math.ceil(R / dry_element_size - 1e-9))
-    top = np.column_stack([np.linspace(R, 0.0, n_top + 1)[1:], np.full(n_top, H)])
+    n_dry = max(1, math.ceil((top_z - HF) / dry_element_size - 1e-9))
+    dry_wall = np.column_stack([np.full(n_dry, R), np.linspace(HF, top_z, n_dry + 1)[1:]])
     chains = {"bottom": bottom, "wall": np.vstack([wet_wall, dry_wall]),
-              "top": np.vstack([[R, H], top])}
+              "top": _top_chain(geo, dry_element_size)}
     for k in range(1, len(geo.baffles) + 1):
         chains[f"baffle{k}"] = _sorted_coords(fuel, [f"baffle{k}_lower"], axis=0)
-
     points, index = _unique_points(np.vstack(list(chains.values())))
     elements, part, thick = [], [], []
     parts = dict(BASE_PARTS)
@@ -204,8 +221,8 @@ def shell_mesh(geo: TankGeometry, fuel: FuelMesh, dry_element_size: float,
         elements += list(zip(ids[:-1], ids[1:]))
         part += [parts[name]] * (len(ids) - 1)
         thick += [thickness[name]] * (len(ids) - 1)
-    supports = {"bottom_edge": np.array([index[(R, 0.0)]]),
-                "top_edge": np.array([index[(R, H)]]),
+    supports = {"bottom_edge": np.array([index[(R, geo.bottom_junction)]]),
+                "top_edge": np.array([index[(R, top_z)]]),
                 "axis": np.array([index[(0.0, 0.0)], index[(0.0, H)]])}
     wet_names = ["bottom", "wall"] + [f"baffle{k}_{f}" for k in range(1, len(geo.baffles) + 1)
                                       for f in ("upper", "lower")]
@@ -213,6 +230,18 @@ def shell_mesh(geo: TankGeometry, fuel: FuelMesh, dry_element_size: float,
     shell_ids = np.array([index[tuple(fuel.points[i])] for i in fuel_ids])
     return ShellMesh(points, np.array(elements), np.array(part), np.array(thick), parts,
                      supports, fuel_ids, shell_ids)
+
+
+def _top_chain(geo: TankGeometry, size: float) -> np.ndarray:
+    """The dry top end from the wall junction (R, H - depth) to the apex (0, H): uniform
+    elements of about `size` along its meridian (a flat plate's radius, a head's arc)."""
+    head, top_z = geo.top, geo.top_junction
+    n = max(1, math.ceil(head.length / size - 1e-9))
+    rw = head.points(np.linspace(head.length, 0.0, n + 1))
+    chain = np.column_stack([rw[:, 0], top_z + rw[:, 1]])
+    chain[0] = (geo.radius, top_z)  # exactly the wall's last node
+    chain[-1] = (0.0, geo.height)  # the apex on the axis
+    return chain
 
 
 def _sorted_coords(fuel: FuelMesh, names: list[str], axis: int) -> np.ndarray:

@@ -47,7 +47,8 @@ from ..space import CARTESIAN_3D
 from .axisymmetric import gmsh_session
 from .core import (BASE_PARTS, BASE_TAGS, BOTTOM, FREE_SURFACE, WALL, FuelMesh, ShellMesh,
                    baffle_face_tag, baffle_part_tag)
-from .grading import Segment, fuel_axes
+from . import dome
+from .grading import Segment, dome_split, fuel_axes, head_fractions
 from .parts import part_thicknesses
 
 CORNER = 0.5  # corner radius of the central square / first ring radius (D110)
@@ -206,21 +207,39 @@ def fuel_mesh(geo: TankGeometry, element_size: float, edge_grading: float) -> Fu
     r_segs, z_segs = fuel_axes(geo, element_size, edge_grading)
     disc = fuel_disc(r_segs, quarter_cells(geo.radius, element_size))
     z_nodes = np.array([z_segs[0].x0] + [z for s in z_segs for z in s.nodes()[1:]])
-    breaks = sorted({0.0, geo.fill_height, *(b.height for b in geo.baffles)})
+    breaks = sorted({geo.bottom_junction, geo.fill_height, *(b.height for b in geo.baffles)})
     with gmsh_session():
-        surfaces = _add_disc(disc, 0.0)
+        surfaces = _add_disc(disc, geo.bottom_junction)
         _extrude(surfaces, z_nodes, breaks)
         gmsh.model.geo.synchronize()
         gmsh.model.mesh.generate(3)
         points, cells = _read_mesh(3, 5, 8)
     scale = max(geo.radius, geo.fill_height)
     points = _snap(points, scale, z_nodes)
+    if not geo.bottom.flat:
+        points, cells = _domed_bottom(geo, disc, points, cells, element_size, edge_grading,
+                                      scale)
     cells = _positive(points, cells)
     for baffle in geo.baffles:
         points, cells = _open_slit(points, cells, baffle, scale)
     facets, owners = boundary_faces(cells)
     tags, facet_tags = _classify(geo, points, cells, facets, owners, scale)
     return FuelMesh(points, cells, facets, facet_tags, tags, CARTESIAN_3D)
+
+
+def _domed_bottom(geo, disc, points, cells, element_size, edge_grading, scale):
+    """The fuel in the bottom head (D124, swept): hexahedra under the cylinder's bottom disc,
+    which becomes interior."""
+    faces, _ = boundary_faces(cells)
+    d = geo.bottom_junction
+    bottom = faces[np.all(np.abs(points[faces, 2] - d) < TOL * scale, axis=1)]
+    r_split = dome_split(geo, element_size)
+    ring_nodes = np.concatenate([[seg.x0] + seg.nodes()[1:] for seg in disc.rings])
+    radii = np.unique(ring_nodes[ring_nodes >= r_split - TOL * scale])
+    g = np.asarray(head_fractions(geo.bottom, element_size, edge_grading))
+    layout = dome.Layout(geo.bottom, float(radii[0]))
+    points, head_cells = dome.attach_3d(points, bottom, layout, radii, g, TOL * scale)
+    return points, np.vstack([cells, head_cells])
 
 
 def _positive(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
@@ -273,7 +292,10 @@ def _classify(geo, points, cells, facets, owners, scale):
     tags = {k: v for k, v in BASE_TAGS.items() if k != "axis"}
     facet_tags = np.zeros(len(facets), dtype=np.int64)
     plane = lambda z: np.all(np.abs(x[..., 2] - z) < tol, axis=1)  # noqa: E731
-    facet_tags[plane(0.0)] = BOTTOM
+    if geo.bottom.flat:
+        facet_tags[plane(0.0)] = BOTTOM
+    else:  # every boundary face below the junction plane is on the head
+        facet_tags[x[..., 2].mean(axis=1) < geo.bottom_junction - tol] = BOTTOM
     facet_tags[plane(geo.fill_height)] = FREE_SURFACE
     facet_tags[np.all(np.abs(np.hypot(x[..., 0], x[..., 1]) - geo.radius) < tol, axis=1)] = WALL
     centre_z = points[cells[owners], 2].mean(axis=1)
@@ -316,7 +338,7 @@ def shell_mesh(geo: TankGeometry, fuel: FuelMesh, dry_element_size: float,
     for k in range(1, n_baffles + 1):
         parts[f"baffle{k}"] = baffle_part_tag(k)
     names = ["bottom", "wall", "top"] + [f"baffle{k}" for k in range(1, n_baffles + 1)]
-    elements = np.vstack([_oriented(points, chains[n], n) for n in names])
+    elements = np.vstack([_oriented(points, chains[n], n, geo) for n in names])
     part = np.concatenate([np.full(len(chains[n]), parts[n]) for n in names])
     thick = np.concatenate([np.full(len(chains[n]), thickness[n]) for n in names])
     supports = _supports(geo, points)
@@ -326,8 +348,8 @@ def shell_mesh(geo: TankGeometry, fuel: FuelMesh, dry_element_size: float,
 
 def _dry_parts(geo, fuel, points, to_shell, size):
     """Append the dry wall rings above H_F and the top plate; their elements."""
-    R, H, HF = geo.radius, geo.height, geo.fill_height
-    scale = max(R, H)
+    R, H, HF = geo.radius, geo.top_junction, geo.fill_height
+    scale = max(R, geo.height)
     wall = fuel.boundary_nodes("wall")
     ring = wall[np.abs(fuel.points[wall, 2] - HF) < TOL * scale]
     ring = ring[np.argsort(np.arctan2(fuel.points[ring, 1], fuel.points[ring, 0]))]
@@ -342,6 +364,8 @@ def _dry_parts(geo, fuel, points, to_shell, size):
     dry = np.vstack([np.column_stack([a, np.roll(a, -1), np.roll(b, -1), b])
                      for a, b in zip(rings, rings[1:])])
     top_points, top_quads = _plate(plate_disc(R, size, n_ring // 4), H)
+    if not geo.top.flat:
+        top_points = _onto_head(top_points, geo.top, H)
     # the top plate's edge nodes are the wall's top ring
     edge = np.flatnonzero(np.abs(np.hypot(top_points[:, 0], top_points[:, 1]) - R) < TOL * scale)
     distance, nearest = cKDTree(points[rings[-1]]).query(top_points[edge])
@@ -355,6 +379,17 @@ def _dry_parts(geo, fuel, points, to_shell, size):
     return points, dry, ids[top_quads]
 
 
+def _onto_head(points: np.ndarray, head, junction: float) -> np.ndarray:
+    """A flat disc's nodes moved onto a top head: radius rho -> the meridian point at arc
+    length L rho / R from the apex, azimuth kept (the junction ring stays in place)."""
+    rho = np.hypot(points[:, 0], points[:, 1])
+    rw = head.points(head.length * np.minimum(rho / head.radius, 1.0))
+    scale = np.divide(rw[:, 0], rho, out=np.zeros_like(rho), where=rho > 0)
+    out = np.column_stack([points[:, 0] * scale, points[:, 1] * scale, junction + rw[:, 1]])
+    out[np.abs(rho - head.radius) < TOL * head.radius, 2] = junction
+    return out
+
+
 def _plate(disc: Disc, z: float) -> tuple[np.ndarray, np.ndarray]:
     with gmsh_session():
         _add_disc(disc, z)
@@ -364,12 +399,17 @@ def _plate(disc: Disc, z: float) -> tuple[np.ndarray, np.ndarray]:
     return _snap(points, disc.rings[-1].x1), quads
 
 
-def _oriented(points: np.ndarray, quads: np.ndarray, part: str) -> np.ndarray:
-    """Quads ordered so that their normal follows the part's convention (D112)."""
+def _oriented(points: np.ndarray, quads: np.ndarray, part: str, geo: TankGeometry
+              ) -> np.ndarray:
+    """Quads ordered so that their normal follows the part's convention (D112): out of the
+    tank (a head's: away from the centre of its junction plane, the head being convex)."""
     x = points[quads]
     normal = np.cross(x[:, 2] - x[:, 0], x[:, 3] - x[:, 1])
+    head = {"bottom": (geo.bottom, geo.bottom_junction), "top": (geo.top, geo.top_junction)}
     if part == "wall":
         want = x.mean(axis=1) * np.array([1.0, 1.0, 0.0])
+    elif part in head and not head[part][0].flat:
+        want = x.mean(axis=1) - np.array([0.0, 0.0, head[part][1]])
     else:
         want = np.array([0.0, 0.0, 1.0 if part == "top" else -1.0])
     flip = (normal * want).sum(axis=-1) < 0
@@ -383,8 +423,8 @@ def _supports(geo: TankGeometry, points: np.ndarray) -> dict[str, np.ndarray]:
     tol = TOL * max(R, H)
     r = np.hypot(points[:, 0], points[:, 1])
     z = points[:, 2]
-    supports = {"bottom_edge": np.flatnonzero((np.abs(z) < tol) & (np.abs(r - R) < tol)),
-                "top_edge": np.flatnonzero((np.abs(z - H) < tol) & (np.abs(r - R) < tol)),
+    ring = lambda height: np.flatnonzero((np.abs(z - height) < tol) & (np.abs(r - R) < tol))  # noqa: E731
+    supports = {"bottom_edge": ring(geo.bottom_junction), "top_edge": ring(geo.top_junction),
                 "bottom_centre": np.flatnonzero((np.abs(z) < tol) & (r < tol)),
                 "top_centre": np.flatnonzero((np.abs(z - H) < tol) & (r < tol))}
     for k, baffle in enumerate(geo.baffles, start=1):

@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .dome import junction_arc, split_radius
+
 Q_MAX = 1.15  # largest ratio of neighbouring cell sizes
 
 
@@ -82,12 +84,31 @@ def fuel_axes(geo, element_size: float, edge_grading: float
     towards baffle edges, baffles, bottom and wall. The mesh has sum(r cells) x sum(z cells)
     quads, which `tankfsi.sweeps` uses to rank cases by cost without meshing them."""
     h, h_min = element_size, element_size * edge_grading
-    r_breaks = sorted({0.0, geo.radius, *(b.hole_radius for b in geo.baffles)})
-    z_breaks = sorted({0.0, geo.fill_height, *(b.height for b in geo.baffles)})
+    r_breaks = _radial_breaks(geo)
     r_special = set(r_breaks) - {0.0}
+    if not geo.bottom.flat:  # the O-grid's block split (D124), not a refinement target
+        r_breaks = sorted({*r_breaks, dome_split(geo, element_size)})
+    z_breaks = sorted({geo.bottom_junction, geo.fill_height, *(b.height for b in geo.baffles)})
     z_special = set(z_breaks) - {geo.fill_height}
     return (graded_segments(r_breaks, r_special, h, h_min),
             graded_segments(z_breaks, z_special, h, h_min))
+
+
+def _radial_breaks(geo) -> list[float]:
+    return sorted({0.0, geo.radius, *(b.hole_radius for b in geo.baffles)})
+
+
+def dome_split(geo, element_size: float) -> float:
+    """The radius where the domed bottom's O-grid blocks 1 and 2 meet (D124)."""
+    return split_radius(geo.bottom, _radial_breaks(geo), element_size)
+
+
+def head_fractions(head, element_size: float, edge_grading: float) -> list[float]:
+    """Node fractions (0 at the junction) of a domed bottom's arc from the junction to the
+    O-grid's corner P, graded fine at the junction as the cylinder is (D124)."""
+    length = junction_arc(head)
+    seg = graded_segments([0.0, length], {0.0}, element_size, element_size * edge_grading)[0]
+    return [x / length for x in seg.nodes()]
 
 
 def axis_nodes(breaks: list[float], special: set[float], h: float, h_min: float) -> list[float]:

@@ -50,7 +50,7 @@ def write_mesh_picture(fuel: FuelMesh, shell: ShellMesh, path: Path, title: str 
         axes[1].set_title(f"zoom: free edge of {baffle_parts[0]} and wall junction")
     else:
         r_edge, z_edge = shell.points[shell.supports["bottom_edge"][0]]
-        axes[1].set_title("zoom: bottom-plate edge")
+        axes[1].set_title("zoom: bottom edge (plate or head junction)")
     half = 0.04
     axes[1].set_xlim(r_edge - half, r_edge + half)
     axes[1].set_ylim(z_edge - half, z_edge + half)

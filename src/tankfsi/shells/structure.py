@@ -105,6 +105,13 @@ class ShellStructure(AssembledOperators):
                          self.linear, self.pattern.element_equations, f)
         return f
 
+    def internal_force_full(self, u: np.ndarray) -> np.ndarray:
+        """f_int(u) on every DOF, the supported ones included (their support reactions)."""
+        f = np.zeros(self.n_dofs)
+        _assemble_forces(self.reference_coordinates, self.element_displacements(u), self._C,
+                         self.linear, self.element_dofs, f)
+        return f
+
     def mass(self) -> sp.csr_matrix:
         """Consistent mass on the free equations."""
         data = self.pattern.new_data()
