@@ -3,7 +3,7 @@
 Below the junction plane z = d (d the head's depth; the apex A at z = 0) the fuel fills a region
 bounded by the axis, the head and the plane, three corners of about 90 degrees. It is meshed by
 three structured blocks that meet at an inner corner C on the inward normal of the head point P
-whose normal is at 45 degrees, C = P + mu (d - z_P) (-1, 1), mu = 0.5 (so the corners at P are
+whose normal is at 45 degrees, C = P + mu (d - z_P) (-1, 1), mu = 0.3 (so the corners at P are
 right angles and the columns of block 3 stay nearly vertical under a shallow head), kept at
 r_C >= 0.3 r_P under a deep one:
 
@@ -29,7 +29,7 @@ import numpy as np
 
 from ..heads import Head
 
-MU = 0.5  # inner corner C on P's normal, at MU times P's height below the junction plane
+MU = 0.3  # inner corner C on P's normal, at MU times P's height below the junction plane
 MIN_SPLIT = 0.3  # r_C >= MIN_SPLIT r_P
 
 
