@@ -279,3 +279,60 @@ def test_uniform_baffles_start_at_the_bottom_junction():
     case = case_from_dict({"tank": {"bottom": "hemispherical"}, "baffles": {"count": 2}})
     heights = sorted(b.height for b in case.geometry().baffles)
     assert heights == pytest.approx([0.2 + 0.7 / 3, 0.2 + 1.4 / 3])
+
+
+# -- the 3D model --------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("shape", ["hemispherical", "torispherical"])
+def test_domed_3d_meshes(shape):
+    """The swept O-grid (D124): fuel volume within 1.5% at h = 0.04 m (the flat bottom's
+    polygonal cross-section alone is -0.64% there), no cell worse than the 135-degree corner,
+    every face below the junction plane tagged bottom, the shell's junction ring and apex."""
+    from tankfsi.mesh.cartesian3d import tank_meshes as meshes_3d
+
+    case = case_from_dict({"model": "3d", "tank": {"bottom": shape, "top": shape},
+                           "fuel": {"fill_height": 0.5},
+                           "numerics": {"element_size": 0.04, "edge_grading": 0.5}})
+    geo = case.geometry()
+    fuel, shell = meshes_3d(case)
+    assert fuel.volume() == pytest.approx(geo.fuel_volume, rel=1.5e-2)
+    assert min_scaled_jacobian(fuel.space.cell_type, fuel.points, fuel.cells)[0] > 0.69
+    head = fuel.points[fuel.boundary_nodes("bottom")]
+    r = np.hypot(head[:, 0], head[:, 1])
+    assert head[:, 2].min() == pytest.approx(0.0, abs=1e-12)
+    assert head[:, 2].max() == pytest.approx(geo.bottom_junction, abs=1e-12)
+    if shape == "hemispherical":  # every head node on the sphere about (0, 0, R)
+        assert np.hypot(r, head[:, 2] - R) == pytest.approx(R, rel=1e-9)
+    for ring, z in (("bottom_edge", geo.bottom_junction), ("top_edge", geo.top_junction)):
+        x = shell.points[shell.supports[ring]]
+        assert len(x) > 0 and np.allclose(x[:, 2], z)
+    assert shell.points[shell.supports["top_centre"][0]] == pytest.approx([0, 0, 1.0])
+
+
+def test_domed_3d_static_against_the_axisymmetric_model(tmp_path):
+    """Hemispherical-bottom paper tank, 10 g hydrostatic load: the 3D model on a coarse mesh
+    (h = 0.04 m) against the axisymmetric one on a fine mesh (h = 0.005 m). Apex deflection
+    within 3% (measured -1.3%; the axisymmetric apex converges at second order from above:
+    -9.7 / -8.5 / -8.0 micrometres at h = 0.02 / 0.01 / 0.005), the apex mid-surface stress
+    within 1% (measured -0.15%), the wall's and the top plate's largest displacements within 1%
+    (+0.2%, +0.5%). The surface stresses at the apex are not compared: both meshes bend
+    spuriously there (+-7%, the faceted apex), with opposite signs."""
+    from tankfsi.analyses.static import static_analysis
+    from tankfsi.runfolder import RunFolder
+
+    raw = {"tank": {"bottom": "hemispherical"},
+           "numerics": {"edge_grading": 0.5, "structure_element_size": 0.05}}
+    out = {}
+    for model, h in (("3d", 0.04), ("axisymmetric", 0.005)):
+        case = case_from_dict(raw | {"model": model, "numerics": raw["numerics"]
+                                     | {"element_size": h}})
+        out[model] = static_analysis(case, RunFolder(tmp_path / model))
+    a, b = out["3d"], out["axisymmetric"]
+    assert a["bottom_centre_deflection_m"] == pytest.approx(b["bottom_centre_deflection_m"],
+                                                            rel=3e-2)
+    assert a["bottom_centre_von_mises_pa"]["mid"] == pytest.approx(
+        b["bottom_centre_von_mises_pa"]["mid"], rel=1e-2)
+    for part in ("wall", "top"):
+        assert a["parts_max_displacement_m"][part] == pytest.approx(
+            b["parts_max_displacement_m"][part], rel=1e-2)
