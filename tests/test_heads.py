@@ -336,3 +336,37 @@ def test_domed_3d_static_against_the_axisymmetric_model(tmp_path):
     for part in ("wall", "top"):
         assert a["parts_max_displacement_m"][part] == pytest.approx(
             b["parts_max_displacement_m"][part], rel=1e-2)
+
+
+# -- wet modes against an independent reference ----------------------------------------------------
+
+
+def test_hemispherical_bottom_wet_modes_against_an_independent_reference(tmp_path):
+    """The shipped hemispherical-bottom case (clamped junction rings, fill 0.9 m, h = 0.01 m):
+    the first seven wet axisymmetric modes against an independent model (scikit-fem: the
+    walls as axisymmetric elastic solids, quadratic elements, 8 layers through the
+    thickness, 1 mm long; incompressible fuel by a P2 pressure added mass;
+    benchmarks/wet_modes_reference.py, converged to 0.1%). Tolerance 3% (issue 15); the fuel's
+    share of the kinetic energy within 0.02; the same dominant part (dome = bottom) where the
+    reference's structural kinetic energy is clearly in one part (> 75%: ours counts the fuel
+    a part carries with it, so the dome-wall modes near 55/45 split differently)."""
+    import json
+    from pathlib import Path
+
+    from tankfsi.analyses.modes import modes_analysis
+    from tankfsi.case import load_case
+    from tankfsi.runfolder import RunFolder
+
+    root = Path(__file__).resolve().parents[1]
+    reference = json.loads((root / "tests/data/wet_modes_hemispherical_bottom.json").read_text())
+    wet = reference["wet"][:7]
+    case = load_case(root / "cases/domes/hemispherical_bottom.toml")
+    summary = modes_analysis(case, RunFolder(tmp_path / "modes"), wet=True, count=7)
+    modes = summary["sets"][0]["modes"]
+    for ours, ref in zip(modes, wet):
+        assert ours["frequency_hz"] == pytest.approx(ref["f_hz"], rel=3e-2)
+        assert ours["fuel_energy_share"] == pytest.approx(ref["fuel_kinetic_energy_share"],
+                                                          abs=0.02)
+        if max(ref["kinetic_energy_share"].values()) > 0.75:
+            part = ref["dominant_part"]
+            assert ours["dominant_part"] == {"dome": "bottom"}.get(part, part)
