@@ -44,9 +44,7 @@ def l2_norm(solver: FuelSolver, values_at_quadrature: np.ndarray) -> float:
 
 def at_quadrature(solver: FuelSolver, nodal: np.ndarray):
     """(quadrature points, nodal field interpolated there) on the current mesh."""
-    from tankfsi.cells.reference import quad4
-
-    phi = quad4().phi
+    phi = solver.mesh.space.reference_cell().phi
     cells = solver.mesh.cells
     xq = np.einsum("qa,cad->cqd", phi, solver.state.points[cells])
     fq = np.einsum("qa,cad->cqd", phi, nodal[cells])
