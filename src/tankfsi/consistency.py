@@ -121,7 +121,8 @@ def _baffle_positions(case: Case) -> list[Problem]:
                         f"must lie in (0, tank.diameter = {diameter} m)"))
         clear = baffle.thickness + cell
         if baffle.height <= base + clear:
-            where = "the bottom" if base == 0 else "the bottom head's junction (baffles sit in the cylinder)"
+            where = ("the bottom" if base == 0
+                     else "the bottom head's junction (baffles sit in the cylinder)")
             out.append((field(j, "height"), baffle.height,
                         f"baffle at {baffle.height:g} m is too close to {where}: needs "
                         f"height > {'' if base == 0 else f'{base:g} m + '}t_B + one element = "

@@ -8,7 +8,7 @@ bottom. Baffle number k = 1 is the one nearest the free surface, as in the paper
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from .heads import Head
 
@@ -34,10 +34,11 @@ class TankGeometry:
     height: float
     fill_height: float
     baffles: tuple[Baffle, ...]  # k = 1 (nearest the free surface) first
-    bottom: Head = field(default=None)  # type: ignore[assignment]  # flat when not given
-    top: Head = field(default=None)  # type: ignore[assignment]
+    bottom: Head | None = None  # the ends (D122); None: the paper's flat plate
+    top: Head | None = None
 
     def __post_init__(self):
+        """Ends not given are flat heads, so that `bottom` and `top` are always a `Head`."""
         for end in ("bottom", "top"):
             if getattr(self, end) is None:
                 object.__setattr__(self, end, Head("flat", self.radius))

@@ -423,7 +423,9 @@ def _supports(geo: TankGeometry, points: np.ndarray) -> dict[str, np.ndarray]:
     tol = TOL * max(R, H)
     r = np.hypot(points[:, 0], points[:, 1])
     z = points[:, 2]
-    ring = lambda height: np.flatnonzero((np.abs(z - height) < tol) & (np.abs(r - R) < tol))  # noqa: E731
+    def ring(height):
+        return np.flatnonzero((np.abs(z - height) < tol) & (np.abs(r - R) < tol))
+
     supports = {"bottom_edge": ring(geo.bottom_junction), "top_edge": ring(geo.top_junction),
                 "bottom_centre": np.flatnonzero((np.abs(z) < tol) & (r < tol)),
                 "top_centre": np.flatnonzero((np.abs(z - H) < tol) & (r < tol))}
