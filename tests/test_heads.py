@@ -288,7 +288,9 @@ def test_uniform_baffles_start_at_the_bottom_junction():
 def test_domed_3d_meshes(shape):
     """The swept O-grid (D124): fuel volume within 1.5% at h = 0.04 m (the flat bottom's
     polygonal cross-section alone is -0.64% there), no cell worse than the 135-degree corner,
-    every face below the junction plane tagged bottom, the shell's junction ring and apex."""
+    every face below the junction plane tagged bottom, the shell's junction ring and apex; the
+    cell count known before meshing (the size limit and the sweeps' cost ranking use it)."""
+    from tankfsi.mesh.cartesian3d import hexahedron_count
     from tankfsi.mesh.cartesian3d import tank_meshes as meshes_3d
 
     case = case_from_dict({"model": "3d", "tank": {"bottom": shape, "top": shape},
@@ -296,6 +298,7 @@ def test_domed_3d_meshes(shape):
                            "numerics": {"element_size": 0.04, "edge_grading": 0.5}})
     geo = case.geometry()
     fuel, shell = meshes_3d(case)
+    assert hexahedron_count(geo, 0.04, 0.5) == len(fuel.cells)  # counted without meshing
     assert fuel.volume() == pytest.approx(geo.fuel_volume, rel=1.5e-2)
     assert min_scaled_jacobian(fuel.space.cell_type, fuel.points, fuel.cells)[0] > 0.69
     head = fuel.points[fuel.boundary_nodes("bottom")]

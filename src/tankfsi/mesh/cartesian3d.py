@@ -105,7 +105,15 @@ def hexahedron_count(geo: TankGeometry, element_size: float, edge_grading: float
     """Number of fuel hexahedra of the 3D mesh, counted without meshing."""
     r_segs, z_segs = fuel_axes(geo, element_size, edge_grading)
     disc = fuel_disc(r_segs, quarter_cells(geo.radius, element_size))
-    return disc.cells * sum(s.cells for s in z_segs)
+    count = disc.cells * sum(s.cells for s in z_segs)
+    if not geo.bottom.flat:  # the swept O-grid (D124): the rings outside r_C go m layers
+        # down, the square and the rings inside it m + (rings outside) layers
+        m = len(head_fractions(geo.bottom, element_size, edge_grading)) - 1
+        r_c = dome_split(geo, element_size)
+        outer = sum(s.cells for s in disc.rings if s.x0 >= r_c - TOL * geo.radius)
+        inner = disc.cells - 4 * disc.quarter * outer
+        count += inner * (m + outer) + 4 * disc.quarter * outer * m
+    return count
 
 
 # ----------------------------------------------------------------------------------------------
