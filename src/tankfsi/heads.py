@@ -24,7 +24,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.integrate import quad
 
 HEAD_SHAPES = ("flat", "hemispherical", "ellipsoidal", "torispherical")
 _TABLE = 4097  # parameter samples of the arc-length table
@@ -144,6 +143,7 @@ class Head:
         """Volume between the head and its junction plane, pi int r^2 dw, m^3."""
         if self.flat:
             return 0.0
+        from scipy.integrate import quad  # here: scipy.integrate costs ~1 s at start-up
 
         def integrand(tau: float) -> float:
             r = self._curve(np.array([tau]))[0][0]
