@@ -61,11 +61,21 @@ RHO_F = 815.0      # kg/m^3
 H_F = 0.9          # fill height above the lowest point, m
 TOP_Z = 1.0        # top plate mid-surface, m
 
-# tankfsi 0.1.0, axisymmetric shell + fuel added mass, default mesh of the case:
-# `tankfsi modes cases/paper/no_baffle.toml --dry --wet --count 8 -o out` (docs/validation.md
-# quotes the 3D model's wet (0,1) mode, 20.25 Hz). Quoted here, not imported.
-TANKFSI_FLAT_WET = [20.23, 158.67, 220.60, 410.27, 621.87, 634.75, 743.38, 985.10]
-TANKFSI_FLAT_DRY = [158.60, 158.67, 618.33, 621.87, 1389.88, 1410.10, 2480.65, 2488.09]
+# tankfsi 0.1.0, axisymmetric shell + fuel added mass, undeformed state, on the case's default
+# mesh and on a finer one: `tankfsi modes cases/paper/no_baffle.toml --dry --wet --count 8
+# -o OUT [--set numerics.element_size=0.005]` (docs/validation.md quotes the 3D model's wet
+# (0,1) mode, 20.25 Hz). Quoted here, not imported: (frequency in Hz, the part tankfsi names).
+TANKFSI_FLAT = {
+    0.01: {"dry": [(158.60, "bottom"), (158.67, "top"), (618.33, "bottom"), (621.87, "top"),
+                   (1389.88, "bottom"), (1410.10, "top"), (2480.65, "bottom"), (2488.09, "wall")],
+           "wet": [(20.23, "bottom"), (158.67, "top"), (220.60, "bottom"), (410.27, "wall"),
+                   (621.87, "top"), (634.75, "bottom"), (743.38, "wall"), (985.10, "wall")]},
+    0.005: {"dry": [(158.53, "bottom"), (158.55, "top"), (616.91, "bottom"), (617.80, "top"),
+                    (1381.55, "bottom"), (1386.54, "top"), (2451.76, "bottom"),
+                    (2468.12, "top")],
+            "wet": [(20.23, "bottom"), (158.55, "top"), (220.14, "bottom"), (410.16, "wall"),
+                    (617.80, "top"), (631.81, "bottom"), (742.37, "wall"), (984.50, "wall")]},
+}
 
 
 def _machine_info():
@@ -343,6 +353,8 @@ class Mode:
     shares: dict         # structural kinetic energy share of each part
     fuel_share: float    # fuel share of the total kinetic energy
     peak_z: float        # height of the largest mid-surface normal displacement, m
+    half_waves: int      # half-waves of the normal displacement along the dominant part
+    profile: dict        # part -> (s, r, z, normal displacement / its largest magnitude)
 
 
 def modes(kind: str, h: float, layers: int, wet: bool, count: int, wet_side: str = "mid",
@@ -394,26 +406,34 @@ def matching(mode: Mode, others: list[Mode]) -> Mode:
 
 
 def _describe(w2, phi, parts, offsets, fluid) -> Mode:
-    energies, peak, peak_z = {}, 0.0, 0.0
+    energies, profile = {}, {}
     for p, off in zip(parts, offsets):
         u = phi[off:off + p.basis.N]
         energies[p.part.name] = float(u @ (p.M @ u))
-        mid = np.flatnonzero((np.abs(p.eta) < 1e-12) & (p.comp == 0))
-        mid_z = np.flatnonzero((np.abs(p.eta) < 1e-12) & (p.comp == 1))
-        # pair u_r and u_z of the same node by location
-        order_r = np.lexsort(p.basis.doflocs[:, mid])
-        order_z = np.lexsort(p.basis.doflocs[:, mid_z])
-        ir, iz = mid[order_r], mid_z[order_z]
+        on_mid = np.abs(p.eta) < 1e-12
+        ir = np.flatnonzero(on_mid & (p.comp == 0))
+        iz = np.flatnonzero(on_mid & (p.comp == 1))
+        ir, iz = ir[np.argsort(p.s[ir])], iz[np.argsort(p.s[iz])]   # the same nodes, by s
         nr, nz = p.part.normal(p.s[ir])
-        un = np.abs(u[ir] * nr + u[iz] * nz)
-        j = int(np.argmax(un))
-        if un[j] > peak:
-            peak, peak_z = un[j], float(p.basis.doflocs[1, ir[j]])
+        profile[p.part.name] = (p.s[ir], *p.basis.doflocs[:, ir], u[ir] * nr + u[iz] * nz)
+    peak_part = max(profile, key=lambda k: np.max(np.abs(profile[k][3])))
+    un = profile[peak_part][3]
+    j = int(np.argmax(np.abs(un)))
+    scale = un[j]
+    profile = {k: (s_, r_, z_, v / scale) for k, (s_, r_, z_, v) in profile.items()}
     structure = sum(energies.values())
     fuel_ke = float(phi @ fluid.added_mass(phi)) if fluid is not None else 0.0
     shares = {k: v / structure for k, v in energies.items()}
-    return Mode(float(np.sqrt(w2) / (2 * np.pi)), max(shares, key=shares.get), shares,
-                fuel_ke / (structure + fuel_ke), peak_z)
+    dominant = max(shares, key=shares.get)
+    return Mode(float(np.sqrt(w2) / (2 * np.pi)), dominant, shares,
+                fuel_ke / (structure + fuel_ke), float(profile[peak_part][2][j]),
+                _half_waves(profile[dominant][3]), profile)
+
+
+def _half_waves(v: np.ndarray) -> int:
+    """Lobes of v along the meridian: sign changes between values above 10% of its largest."""
+    big = v[np.abs(v) > 0.1 * np.max(np.abs(v))]
+    return int(np.sum(np.diff(np.sign(big)) != 0)) + 1
 
 
 # ---------------------------------------------------------------- checks and report
@@ -458,13 +478,16 @@ def main() -> None:
     print("  Kirchhoff Hz: " + "  ".join(f"{f:9.2f}" for f in kirchhoff))
     print("  Mindlin est.: " + "  ".join(f"{f:9.2f}" for f in mindlin))
     plate = {}
+    # the meshes of the tank, then the same element lengths with 2 layers, graded toward the
+    # clamp (the order of the meridian's convergence without the clamp-corner singularity)
     for graded in (False, True):
         for h, layers in meshes:
+            layers = 2 if graded else layers
             fs = [m.f_hz for m in modes("plate", h, layers, wet=False, count=4, graded=graded)[0]]
             plate[graded, h] = fs
             label = f"{1e3 * h:.0f} mm x {layers}" + (", graded" if graded else "")
             print(f"  {label:>21}: " + "  ".join(
-                f"{f:9.2f} ({100 * (f / k - 1):+.3f}%)" for f, k in zip(fs, kirchhoff)))
+                f"{f:9.3f} ({100 * (f / k - 1):+.3f}%)" for f, k in zip(fs, kirchhoff)))
         f1, f2, f3 = (plate[graded, h][0] for h, _ in meshes)
         print(f"  {'graded' if graded else 'uniform'} meshes: mode 1 observed order"
               f" {np.log2((f1 - f2) / (f2 - f3)):.2f}")
@@ -472,19 +495,25 @@ def main() -> None:
     print("\n(b) flat-bottom paper tank (D = 0.4 m, H = 1.0 m, H_F = 0.9 m), finest mesh,"
           " vs tankfsi's axisymmetric shell model")
     h, layers = meshes[-1]
-    dry, _ = modes("flat", h, layers, wet=False, count=args.count)
+    dry, _ = modes("flat", h, layers, wet=False, count=args.count + 2)
     wet, info = modes("flat", h, layers, wet=True, count=args.count)
     flat = {"dry_hz": [round(m.f_hz, 4) for m in dry], "wet_hz": [round(m.f_hz, 4) for m in wet],
-            "tankfsi_dry_hz": TANKFSI_FLAT_DRY, "tankfsi_wet_hz": TANKFSI_FLAT_WET}
-    widths = (4, 9, 9, 8, 9, 9, 8, 8, 6)
-    print(_row(("mode", "dry Hz", "tankfsi", "diff", "wet Hz", "tankfsi", "diff", "part", "fuel"),
-               widths))
-    for i in range(min(args.count, len(TANKFSI_FLAT_WET))):
-        d, w = dry[i], wet[i]
-        print(_row((i + 1, f"{d.f_hz:.2f}", f"{TANKFSI_FLAT_DRY[i]:.2f}",
-                    f"{100 * (d.f_hz / TANKFSI_FLAT_DRY[i] - 1):+.2f}%", f"{w.f_hz:.2f}",
-                    f"{TANKFSI_FLAT_WET[i]:.2f}", f"{100 * (w.f_hz / TANKFSI_FLAT_WET[i] - 1):+.2f}%",
-                    w.dominant, f"{100 * w.fuel_share:.0f}%"), widths))
+            "tankfsi_hz": {f"element_size_{size}_m": {state: [f for f, _ in modes_]
+                                                      for state, modes_ in lists.items()}
+                           for size, lists in TANKFSI_FLAT.items()}}
+    print("  each tankfsi mode against the reference's mode of the same part within 5%, else the"
+          " nearest in frequency; part: tankfsi's / the reference's (most kinetic energy)")
+    widths = (9, 5, 9, 9, 8, 15, 6)
+    print(_row(("tankfsi h", "state", "tankfsi", "here", "diff", "part", "fuel"), widths))
+    for size, lists in TANKFSI_FLAT.items():
+        for state, ours in (("dry", dry), ("wet", wet)):
+            for f, part in lists[state]:
+                m = min(ours, key=lambda x: abs(x.f_hz - f))
+                same = [x for x in ours if x.dominant == part and abs(x.f_hz / f - 1) < 0.05]
+                m = min(same, key=lambda x: abs(x.f_hz - f)) if same else m
+                print(_row((f"{size} m", state, f"{f:.2f}", f"{m.f_hz:.2f}",
+                            f"{100 * (m.f_hz / f - 1):+.2f}%", f"{part} / {m.dominant}",
+                            f"{100 * m.fuel_share:.0f}%"), widths))
     print(f"  ({info['structural_dofs']} structural, {info['fuel_dofs']} fuel DOFs)")
 
     print("\n(c) hemispherical-bottom tank: dome R = 0.2 m (lowest point z = 0, junction"
@@ -496,15 +525,17 @@ def main() -> None:
         wet, info = modes("hemispherical", h, layers, wet=True, count=args.count)
         table.append((h, layers, dry, wet, info, time.perf_counter() - t0))
     print("  dry and wet modes sorted separately; part: most structural kinetic energy;"
-          " fuel: fuel share of the kinetic energy")
-    widths = (4, 15, 9, 6, 9, 6, 5)
-    print(_row(("mode", "mesh", "dry Hz", "part", "wet Hz", "part", "fuel"), widths))
+          " fuel: fuel share of the kinetic energy;\n  lobes: half-waves of the wet mode's normal"
+          " displacement along that part; peak z: height of its largest normal displacement (m)")
+    widths = (4, 15, 9, 6, 9, 6, 5, 5, 7)
+    print(_row(("mode", "mesh", "dry Hz", "part", "wet Hz", "part", "fuel", "lobes", "peak z"),
+               widths))
     for i in range(args.count):
         for h, layers, dry, wet, info, _ in table:
             w = wet[i]
             print(_row((i + 1, f"{1e3 * h:.0f} mm x {layers}", f"{dry[i].f_hz:.2f}",
                         dry[i].dominant, f"{w.f_hz:.2f}", w.dominant,
-                        f"{100 * w.fuel_share:.0f}%"), widths))
+                        f"{100 * w.fuel_share:.0f}%", w.half_waves, f"{w.peak_z:.3f}"), widths))
     convergence = []
     for label, key in (("dry", 2), ("wet", 3)):
         finest = table[-1][key]
@@ -536,8 +567,10 @@ def main() -> None:
         inn = modes(kind, h, layers, wet=True, count=args.count, wet_side="inner")[0]
         inner[kind] = {"mid_hz": [round(m.f_hz, 4) for m in mid],
                        "inner_hz": [round(m.f_hz, 4) for m in inn]}
-        print(f"  {kind}: " + "  ".join(f"{a.f_hz:.2f} -> {b.f_hz:.2f} ({100 * (b.f_hz / a.f_hz - 1):+.2f}%)"
-                                     for a, b in zip(mid, inn) if a.fuel_share > 0.01))
+        pairs = [(a, matching(a, inn)) for a in mid if a.fuel_share > 0.01]
+        print(f"  {kind}: " + "  ".join(
+            f"{a.f_hz:.2f} -> {b.f_hz:.2f} ({100 * (b.f_hz / a.f_hz - 1):+.2f}%)"
+            for a, b in pairs))
     print(f"total {time.perf_counter() - t_start:.0f} s; {mi.load()}")
 
     h, layers, dry, wet, info, _ = table[-1]
@@ -571,11 +604,22 @@ def main() -> None:
     print(f"-> {args.json.relative_to(ROOT) if args.json.is_relative_to(ROOT) else args.json}")
 
 
-def _mode_json(m: Mode) -> dict:
+def _mode_json(m: Mode, spacing: float = 0.01) -> dict:
+    """A mode for the JSON; the shape as the mid-surface normal displacement (outward from
+    the fuel on dome and wall, +z on the top plate), scaled to 1 at its largest magnitude,
+    at the nodes nearest to every `spacing` m of arc length of each part."""
+    shape = {}
+    for part, (s, r, z, un) in m.profile.items():
+        marks = np.searchsorted(s, np.arange(0.0, s[-1] + 1e-12, spacing))
+        keep = np.union1d(marks.clip(0, len(s) - 1), [len(s) - 1])
+        shape[part] = {"s_m": np.round(s[keep], 5).tolist(), "r_m": np.round(r[keep], 5).tolist(),
+                       "z_m": np.round(z[keep], 5).tolist(),
+                       "normal_displacement": np.round(un[keep], 4).tolist()}
     return {"f_hz": round(m.f_hz, 4), "dominant_part": m.dominant,
+            "half_waves_along_dominant_part": m.half_waves,
             "kinetic_energy_share": {k: round(v, 4) for k, v in m.shares.items()},
             "fuel_kinetic_energy_share": round(m.fuel_share, 4),
-            "peak_normal_displacement_z_m": round(m.peak_z, 4)}
+            "peak_normal_displacement_z_m": round(m.peak_z, 4), "shape": shape}
 
 
 if __name__ == "__main__":
