@@ -36,6 +36,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import re
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -546,8 +547,10 @@ def main() -> None:
             p = float(np.log2(ratio)) if ratio > 0 else float("nan")
             convergence.append({"mode": i + 1, "state": label, "part": m.dominant,
                                 "hz": [round(f1, 4), round(f2, 4), round(f3, 4)],
-                                "spread_percent": 100 * (max(f1, f2, f3) - min(f1, f2, f3)) / f3,
-                                "last_change_percent": 100 * (f3 - f2) / f3, "order": p})
+                                "spread_percent": round(100 * (max(f1, f2, f3) - min(f1, f2, f3))
+                                                        / f3, 4),
+                                "last_change_percent": round(100 * (f3 - f2) / f3, 4),
+                                "order": round(p, 3)})
     print("\nconvergence over the three meshes (finest-mesh modes; on the coarser meshes the mode"
           " of the same dominant part nearest in frequency):")
     print("  state mode  part   spread  last change  observed order")
@@ -600,8 +603,15 @@ def main() -> None:
         print("(quick run: JSON not written)")
         return
     args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(out, indent=1) + "\n")
+    args.json.write_text(_json_text(out))
     print(f"-> {args.json.relative_to(ROOT) if args.json.is_relative_to(ROOT) else args.json}")
+
+
+def _json_text(data: dict) -> str:
+    """Indented JSON with every list of numbers on one line."""
+    text = json.dumps(data, indent=1)
+    return re.sub(r"\[\s+([-+0-9.eE,\s]+?)\s+\]",
+                  lambda m: "[" + " ".join(m.group(1).split()) + "]", text) + "\n"
 
 
 def _mode_json(m: Mode, spacing: float = 0.01) -> dict:
