@@ -18,15 +18,21 @@ axisymmetric fuel region bounded by the wetted mid-surfaces, the axis and the fr
 z = H_F (p = 0, no gravity waves), with dp/dn = -rho_f a_n on the wetted surfaces; quadratic
 triangles (gmsh, order 2) whose wetted boundary nodes coincide with the structure's
 mid-surface nodes, so that the structural displacement on the interface is exactly the P2
-trace. With K_f = int grad p . grad q r dA and G = int q (N . n) r ds the fuel gives the
+trace (the pressure loads the solid along its mid-surface line). With
+K_f = int grad p . grad q r dA and G = int q (N . n) r ds the fuel gives the
 added mass M_a = rho_f G^T K_f^-1 G on the wetted structural DOFs, applied as an operator
 (never formed). Generalized eigenproblem K phi = omega^2 (M + M_a) phi, shift-invert at 0.
 
-Checks (printed): (a) dry clamped circular plate, a = 0.2 m, t = 2.5 mm, against the
-analytic lambda^2 = 10.2158 (Leissa, NASA SP-160, Table 2.1); (b) the paper's flat-bottom
-tank, wet, against tankfsi's axisymmetric shell-and-fuel model (values quoted, not imported);
-(c) three meshes of the hemispherical-bottom tank (element length and layers halved each
-time) with the observed order of convergence.
+Checks (printed): (a) the dry clamped circular plate, a = 0.2 m, t = 2.5 mm, modes 1-4 against
+Kirchhoff's lambda^2 (Leissa, NASA SP-160, Table 2.1) and its first-order Mindlin correction,
+on the tank's meshes and on meshes graded toward the clamp; (b) the paper's flat-bottom tank,
+dry and wet, against tankfsi's axisymmetric shell-and-fuel model (values quoted, not imported),
+and the added mass of a rigid axial lift of the wetted parts against the fuel's mass (exact:
+the pressure is then linear); (c) three meshes of the hemispherical-bottom tank (element length
+and layer thickness halved each time, D157) with the observed order of convergence; (d) the
+fuel bounded by the inner surfaces instead of the mid-surfaces (the size of that idealisation).
+Modes are named by the part with the most kinetic energy (D158). The JSON (D159) holds the
+finest-mesh modes of the hemispherical-bottom tank with their shapes.
 
 Run: python benchmarks/wet_modes_reference.py [--quick] [--json PATH]
 """
@@ -400,6 +406,25 @@ def modes(kind: str, h: float, layers: int, wet: bool, count: int, wet_side: str
     return result, info
 
 
+def rigid_lift_added_mass(kind: str, h: float, layers: int) -> tuple[float, float]:
+    """u^T M_a u for u = a unit axial translation of the wetted parts, and the exact value:
+    the fuel then moves as a rigid body (p = rho_f a (H_F - z), linear, so P2 holds it
+    exactly), and u^T M_a u is the fuel's mass over 2 pi (the weak forms carry r, not 2 pi r)."""
+    geometry = {"hemispherical": hemispherical_tank, "flat": flat_tank}[kind]()
+    parts = [solid_part(p, h, layers) for p in geometry]
+    offsets = np.cumsum([0] + [p.basis.N for p in parts])
+    fluid, _ = fuel(parts, list(offsets[:-1]), int(offsets[-1]), h, 4 * h)
+    u = np.zeros(int(offsets[-1]))
+    for p, off in zip(parts, offsets):
+        if p.part.wet is not None:
+            u[off + np.flatnonzero(p.comp == 1)] = 1.0
+    if kind == "flat":
+        volume = R**2 / 2 * H_F
+    else:
+        volume = R**3 / 3 + R**2 / 2 * (H_F - R)
+    return float(u @ fluid.added_mass(u)), RHO_F * volume
+
+
 def matching(mode: Mode, others: list[Mode]) -> Mode:
     """The mode of `others` (another mesh) with the same dominant part nearest in frequency."""
     same = [m for m in others if m.dominant == mode.dominant] or others
@@ -516,6 +541,11 @@ def main() -> None:
                             f"{100 * (m.f_hz / f - 1):+.2f}%", f"{part} / {m.dominant}",
                             f"{100 * m.fuel_share:.0f}%"), widths))
     print(f"  ({info['structural_dofs']} structural, {info['fuel_dofs']} fuel DOFs)")
+    print("  added mass of a rigid axial lift of the wetted parts against the fuel's mass / 2 pi:")
+    for kind in ("flat", "hemispherical"):
+        got, exact = rigid_lift_added_mass(kind, *meshes[0])
+        print(f"    {kind}, {1e3 * meshes[0][0]:.0f} mm mesh: {got:.6f} vs {exact:.6f} kg/rad"
+              f" ({got / exact - 1:+.1e})")
 
     print("\n(c) hemispherical-bottom tank: dome R = 0.2 m (lowest point z = 0, junction"
           " z = 0.2 m), wall to z = 1.0 m, flat top, H_F = 0.9 m")
