@@ -396,7 +396,9 @@ def modes(kind: str, h: float, layers: int, wet: bool, count: int, wet_side: str
 
     B = spla.LinearOperator(Kff.shape, matvec=mass, dtype=float)
     Op = spla.LinearOperator(Kff.shape, matvec=lu.solve, dtype=float)
-    w2, vec = spla.eigsh(Kff, k=count, M=B, sigma=0.0, OPinv=Op, which="LM", tol=1e-12)
+    start = np.random.default_rng(0).standard_normal(Kff.shape[0])   # reproducible digits
+    w2, vec = spla.eigsh(Kff, k=count, M=B, sigma=0.0, OPinv=Op, which="LM", tol=1e-12,
+                         v0=start)
     order = np.argsort(w2)
     result = []
     for i in order:
