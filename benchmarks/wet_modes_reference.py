@@ -624,6 +624,10 @@ def main() -> None:
         "per_mesh": [{"element_length_m": m[0], "layers": m[1],
                       "dry_hz": [round(x.f_hz, 4) for x in m[2]],
                       "wet_hz": [round(x.f_hz, 4) for x in m[3]]} for m in table],
+        "shape_convention": "normal_displacement: the mid-surface displacement along the"
+                            " normal, outward from the fuel on dome and wall, +z on the top"
+                            " plate, scaled to 1 at its largest magnitude over the tank; s_m:"
+                            " arc length from the axis (dome, top) or from the lower end (wall)",
         "dry": [_mode_json(m) for m in dry],
         "wet": [_mode_json(m) for m in wet],
         "flat_bottom_check": flat,
