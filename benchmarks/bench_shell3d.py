@@ -49,7 +49,9 @@ TARGET_MS = 5.0
 def structure_bytes(s) -> int:
     arrays = [s.reference_coordinates, s.directors, s.element_dofs, s.pattern.indptr,
               s.pattern.indices, s.pattern.element_positions, s.pattern.element_equations,
-              s.dofs.equation]
+              s.dofs.equation, *getattr(s, "reference", ()),
+              getattr(s, "split_positions", np.zeros(0)),
+              getattr(s, "split_equations", np.zeros(0))]
     return sum(a.nbytes for a in arrays)
 
 

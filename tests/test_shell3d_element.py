@@ -80,6 +80,31 @@ def test_tangent_matches_finite_differences(rotation):
 
 
 @pytest.mark.parametrize("linear", [False, True])
+def test_assembly_against_fourth_order_differences_of_the_force(linear):
+    """The fused assembly (split DOF order, precomputed reference arrays and scatter map,
+    D130-D131) against an independent tangent: fourth-order central differences of the
+    force-only assembly, (8 (f(u+h) - f(u-h)) - (f(u+2h) - f(u-2h))) / (12 h), h = 1e-4,
+    truncation O(h^4); to 1e-9 relative to max |K| (measured 4e-14). The panel has a thickness per element,
+    a clamped edge, a symmetry edge (two rotations and a translation supported) and a pinned
+    edge, in a state with rotations ~0.5 rad."""
+    m = _distorted_panel()
+    m.element_thickness = 0.02 * (1.0 + 0.5 * np.random.default_rng(7).random(len(m.elements)))
+    s = quad_shell_structure(m, 2e11, 0.3, 7800, {"x0": "clamped", "phi0": "symmetry_y",
+                                                   "x1": "pinned"}, linear=linear)
+    rng = np.random.default_rng(RNG_SEED + 2)
+    u = s.dofs.expand(1e-2 * rng.standard_normal(s.dofs.n_equations))
+    u.reshape(-1, 6)[:, 3:] *= 50.0
+    u = s.dofs.expand(s.dofs.restrict(u))
+    f, K = s.internal_force_and_tangent(u)
+    K = K.toarray()
+    h = 1e-4
+    fd = (4.0 * central_difference(s.internal_force, s, u, h)
+          - central_difference(s.internal_force, s, u, 2.0 * h)) / 3.0
+    assert np.abs(K - fd).max() < 1e-9 * np.abs(K).max()
+    assert np.abs(f - s.internal_force(u)).max() <= 1e-13 * np.abs(f).max()
+
+
+@pytest.mark.parametrize("linear", [False, True])
 def test_force_alone_is_the_force_of_the_force_and_tangent_assembly(linear):
     """`internal_force` (the force-only kernel, D87) equals the force of
     `internal_force_and_tangent` to round-off (1e-13 relative) in a large-rotation state."""

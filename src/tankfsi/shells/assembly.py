@@ -133,7 +133,8 @@ class CsrPattern:
         positions = np.full(rows.shape, -1, np.int64)
         positions[keep] = _csr_positions(pattern.indptr, pattern.indices, rows[keep], cols[keep])
         n_local = eqs.shape[1]
-        return cls(pattern.indptr.astype(np.int64), pattern.indices.astype(np.int64),
+        # int32 indices: what scipy keeps, so that `matrix` wraps data without converting them
+        return cls(pattern.indptr.astype(np.int32), pattern.indices.astype(np.int32),
                    positions.reshape(len(elements), n_local, n_local), eqs)
 
     @property

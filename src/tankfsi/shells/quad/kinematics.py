@@ -28,6 +28,15 @@ The energy is hyperelastic (W = 1/2 int e . S dA), so the tangent
 K = int (B^T C B + sum_i S_i d^2 e_i/dq^2) dA is exact and symmetric; the second derivatives
 are formed as the Hessian of S . e with S fixed (geometric stiffness, module code).
 
+Evaluation (D130, D131): the element works on the covariant strains; everything of the
+reference configuration is computed once per structure (`reference_geometry`): with
+e_local = Tm e_cov, the membrane and bending energies are 1/2 e_cov . (c J Tm^T Cp Tm) e_cov,
+and the MITC4 shear energy summed over the Gauss points is 1/2 gamma_t . A gamma_t in the four
+tying values (A = k G t sum_g J W_g^T W_g). Inside the element loop only the current state is
+formed: directors, the 12 membrane rows (translations), 12 bending and 4 shear rows (all 24
+DOFs, in the split order of SPLIT_ORDER: the four nodes' translations, then their rotations)
+and Ke = B^T (C B) over 2 x 4 register blocks of its upper block triangle.
+
 Drilling (D103): the strain energy does not depend on the component of psi_a that turns D_a
 about itself; a penalty 1/2 k_d (psi_a . D_a)^2 per element node, k_d = DRILLING D_b A_e/A_e
 (D_b = E t^3 / (12 (1 - nu^2))), fixes it. Where all elements of a node share its director
@@ -69,14 +78,8 @@ GP_N, GP_DN = _shape_table(GAUSS_POINTS)  # (4 points, 4 nodes), (4, 4, 2)
 TY_N, TY_DN = _shape_table(TYING_POINTS)
 
 
-def workspace():
-    """Scratch arrays of one element evaluation (allocated once per assembly)."""
-    return (np.zeros((4, 3)), np.zeros((4, 3)), np.zeros((4, 3, 3)), np.zeros((4, 24)),
-            np.zeros(4), np.zeros((6, 24)), np.zeros((6, 24)), np.zeros((10, 3)),
-            np.zeros((4, 4)), np.zeros((4, 4)), np.zeros((4, 3)), np.zeros((3, 3)),
-            np.zeros((4, 4)), np.zeros(4), np.zeros((4, 24)), np.zeros((2, 2)),
-            np.zeros((3, 3)), np.zeros(6), np.zeros((2, 4)), np.zeros(3), np.zeros((4, 3)),
-            np.zeros((4, 3)))
+SPLIT_ORDER = np.array([6 * a + i for a in range(4) for i in range(3)]
+                       + [6 * a + 3 + i for a in range(4) for i in range(3)])
 
 
 @njit(cache=True)
@@ -89,19 +92,6 @@ def _combine(w, v, out):
     """out = sum_a w_a v_a (v: 4 x 3)."""
     for i in range(3):
         out[i] = w[0] * v[0, i] + w[1] * v[1, i] + w[2] * v[2, i] + w[3] * v[3, i]
-
-
-@njit(cache=True)
-def nodal_state(X, D, q, linear, x, d, L, psi, u, dd):
-    """Current nodal positions x (4x3), directors d (4x3), d d_a/d psi_a (4x3x3), and the
-    nodal displacements u = x - X and director changes dd = d - D (4x3), which the strains
-    use instead of differences of nearly equal numbers (round-off, D102)."""
-    for a in range(4):
-        for i in range(3):
-            u[a, i] = 0.0 if linear else q[6 * a + i]
-            x[a, i] = X[a, i] + u[a, i]
-            psi[i] = 0.0 if linear else q[6 * a + 3 + i]
-        director(psi, D[a], d[a], L[a], dd[a])
 
 
 @njit(cache=True)
@@ -124,6 +114,16 @@ def frame(Xxi, Xeta, T):
 
 
 @njit(cache=True)
+def strain_transformation(T, Tm):
+    """Tm (3 x 3): local (eps11, eps22, 2 eps12) = Tm (covariant eps_xixi, eps_etaeta,
+    eps_xieta), from T of `frame`."""
+    Tm[0, 0], Tm[0, 1], Tm[0, 2] = T[0, 0] ** 2, T[0, 1] ** 2, 2.0 * T[0, 0] * T[0, 1]
+    Tm[1, 0], Tm[1, 1], Tm[1, 2] = T[1, 0] ** 2, T[1, 1] ** 2, 2.0 * T[1, 0] * T[1, 1]
+    Tm[2, 0], Tm[2, 1] = 2.0 * T[0, 0] * T[1, 0], 2.0 * T[0, 1] * T[1, 1]
+    Tm[2, 2] = 2.0 * (T[0, 0] * T[1, 1] + T[0, 1] * T[1, 0])
+
+
+@njit(cache=True)
 def local_frame(Xxi, Xeta, e):
     """e (3 x 3): rows e1, e2, n of the frame of `frame`."""
     l1 = math.sqrt(_dot(Xxi, Xxi))
@@ -138,78 +138,6 @@ def local_frame(Xxi, Xeta, e):
     e[1, 0] = e[2, 1] * e[0, 2] - e[2, 2] * e[0, 1]
     e[1, 1] = e[2, 2] * e[0, 0] - e[2, 0] * e[0, 2]
     e[1, 2] = e[2, 0] * e[0, 1] - e[2, 1] * e[0, 0]
-
-
-@njit(cache=True)
-def tying_shear(X, D, x, d, L, u, dd, rows, values, base):
-    """Covariant gamma_xi at B, D and gamma_eta at A, C: values (4) and rows (4 x 24);
-    gamma = X_,k . (d - D) + u_,k . d."""
-    Xa, ua, xa, da, dda = base[0], base[1], base[2], base[3], base[4]
-    for t in range(4):
-        k = TYING_DIRECTION[t]
-        N, dN = TY_N[t], TY_DN[t, :, k]
-        _combine(dN, X, Xa)
-        _combine(dN, u, ua)
-        _combine(dN, x, xa)
-        _combine(N, d, da)
-        _combine(N, dd, dda)
-        for a in range(4):
-            for i in range(3):
-                rows[t, 6 * a + i] = dN[a] * da[i]
-                rows[t, 6 * a + 3 + i] = N[a] * (xa[0] * L[a, 0, i] + xa[1] * L[a, 1, i]
-                                                 + xa[2] * L[a, 2, i])
-        values[t] = _dot(Xa, dda) + _dot(ua, da)
-
-
-@njit(cache=True, fastmath=True)
-def gauss_strains(X, x, d, L, u, dd, gp, e, B, base, T, Tm):
-    """Local membrane and bending strains e (6) and their rows B (6 x 24) at Gauss point gp;
-    base holds X_,xi, X_,eta, x_,xi, x_,eta, d_,xi, d_,eta, u_,xi, u_,eta, (d - D)_,xi,
-    (d - D)_,eta. Returns J."""
-    dN = GP_DN[gp]
-    Xxi, Xeta, xxi, xeta = base[0], base[1], base[2], base[3]
-    dxi, deta, uxi, ueta = base[4], base[5], base[6], base[7]
-    ddxi, ddeta = base[8], base[9]
-    _combine(dN[:, 0], X, Xxi)
-    _combine(dN[:, 1], X, Xeta)
-    _combine(dN[:, 0], x, xxi)
-    _combine(dN[:, 1], x, xeta)
-    _combine(dN[:, 0], d, dxi)
-    _combine(dN[:, 1], d, deta)
-    _combine(dN[:, 0], u, uxi)
-    _combine(dN[:, 1], u, ueta)
-    _combine(dN[:, 0], dd, ddxi)
-    _combine(dN[:, 1], dd, ddeta)
-    J = frame(Xxi, Xeta, T)
-    Tm[0, 0], Tm[0, 1], Tm[0, 2] = T[0, 0] ** 2, T[0, 1] ** 2, 2.0 * T[0, 0] * T[0, 1]
-    Tm[1, 0], Tm[1, 1], Tm[1, 2] = T[1, 0] ** 2, T[1, 1] ** 2, 2.0 * T[1, 0] * T[1, 1]
-    Tm[2, 0], Tm[2, 1] = 2.0 * T[0, 0] * T[1, 0], 2.0 * T[0, 1] * T[1, 1]
-    Tm[2, 2] = 2.0 * (T[0, 0] * T[1, 1] + T[0, 1] * T[1, 0])
-    # eps = X . u' + u' . u' / 2, kappa = X . (d - D)' + u' . d' (no cancellation)
-    c0 = _dot(Xxi, uxi) + 0.5 * _dot(uxi, uxi)
-    c1 = _dot(Xeta, ueta) + 0.5 * _dot(ueta, ueta)
-    c2 = 0.5 * (_dot(Xxi, ueta) + _dot(uxi, Xeta) + _dot(uxi, ueta))
-    k0 = _dot(Xxi, ddxi) + _dot(uxi, dxi)
-    k1 = _dot(Xeta, ddeta) + _dot(ueta, deta)
-    k2 = 0.5 * (_dot(Xxi, ddeta) + _dot(uxi, deta) + _dot(Xeta, ddxi) + _dot(ueta, dxi))
-    for i in range(3):
-        e[i] = Tm[i, 0] * c0 + Tm[i, 1] * c1 + Tm[i, 2] * c2
-        e[3 + i] = Tm[i, 0] * k0 + Tm[i, 1] * k1 + Tm[i, 2] * k2
-    for a in range(4):
-        n0, n1 = dN[a, 0], dN[a, 1]
-        for i in range(3):
-            u, r = 6 * a + i, 6 * a + 3 + i
-            m0, m1, m2 = n0 * xxi[i], n1 * xeta[i], 0.5 * (n0 * xeta[i] + n1 * xxi[i])
-            b0, b1, b2 = n0 * dxi[i], n1 * deta[i], 0.5 * (n0 * deta[i] + n1 * dxi[i])
-            lx = xxi[0] * L[a, 0, i] + xxi[1] * L[a, 1, i] + xxi[2] * L[a, 2, i]
-            le = xeta[0] * L[a, 0, i] + xeta[1] * L[a, 1, i] + xeta[2] * L[a, 2, i]
-            r0, r1, r2 = n0 * lx, n1 * le, 0.5 * (n1 * lx + n0 * le)
-            for k in range(3):
-                B[k, u] = Tm[k, 0] * m0 + Tm[k, 1] * m1 + Tm[k, 2] * m2
-                B[k, r] = 0.0
-                B[3 + k, u] = Tm[k, 0] * b0 + Tm[k, 1] * b1 + Tm[k, 2] * b2
-                B[3 + k, r] = Tm[k, 0] * r0 + Tm[k, 1] * r1 + Tm[k, 2] * r2
-    return J
 
 
 @njit(cache=True)
@@ -235,131 +163,272 @@ def shear_weights(gp, T, W):
             W[i, t] = T[i, TYING_DIRECTION[t]] * w[t]
 
 
-@njit(cache=True, fastmath=True)
-def _add_material(J, B, CB, cm, cb, nu, Ke):
-    """Upper triangle of Ke += J B^T C B for the membrane rows (translation columns only: the
-    membrane strains do not depend on the rotations) and the bending rows."""
-    for j in range(24):
-        CB[0, j], CB[1, j], CB[2, j] = plane_stress(J * cm, nu, B[0, j], B[1, j], B[2, j])
-        CB[3, j], CB[4, j], CB[5, j] = plane_stress(J * cb, nu, B[3, j], B[4, j], B[5, j])
-    for a in range(4):
-        for i in range(3):
-            r = 6 * a + i
-            b0, b1, b2 = B[0, r], B[1, r], B[2, r]
-            for c in range(4):
-                for j in range(3):
-                    s = 6 * c + j
-                    if s >= r:
-                        Ke[r, s] += b0 * CB[0, s] + b1 * CB[1, s] + b2 * CB[2, s]
-    for i in range(24):
-        b3, b4, b5 = B[3, i], B[4, i], B[5, i]
-        for j in range(i, 24):
-            Ke[i, j] += b3 * CB[3, j] + b4 * CB[4, j] + b5 * CB[5, j]
-
-
-@njit(cache=True, fastmath=True)
-def _add_shear_force(rows, fq, fe):
-    """fe += R^T fq with R the tying rows (4 x 24)."""
-    for i in range(24):
-        fe[i] += rows[0, i] * fq[0] + rows[1, i] * fq[1] + rows[2, i] * fq[2] \
-            + rows[3, i] * fq[3]
-
-
-@njit(cache=True, fastmath=True)
-def _add_shear(rows, A, fq, AR, fe, Ke):
-    """fe += R^T fq and Ke += R^T A R with R the tying rows (4 x 24); then the lower triangle
-    of the material stiffness is filled from the upper one (the only one formed so far)."""
-    for t in range(4):
-        for j in range(24):
-            AR[t, j] = A[t, 0] * rows[0, j] + A[t, 1] * rows[1, j] + A[t, 2] * rows[2, j] \
-                + A[t, 3] * rows[3, j]
-    for i in range(24):
-        r0, r1, r2, r3 = rows[0, i], rows[1, i], rows[2, i], rows[3, i]
-        fe[i] += r0 * fq[0] + r1 * fq[1] + r2 * fq[2] + r3 * fq[3]
-        for j in range(i, 24):
-            Ke[i, j] += r0 * AR[0, j] + r1 * AR[1, j] + r2 * AR[2, j] + r3 * AR[3, j]
-    for i in range(24):
-        for j in range(i):
-            Ke[i, j] = Ke[j, i]
-
-
-@njit(cache=True, fastmath=True, inline="always")
-def matvec(A, x, out, rows):
-    """out[:rows] = A[:rows, :24] x (the linear strains of the element DOFs)."""
-    for t in range(rows):
-        acc = 0.0
-        for j in range(24):
-            acc += A[t, j] * x[j]
-        out[t] = acc
-
-
-@njit(cache=True, fastmath=True)
-def element_force_tangent(X, D, q, h, E, nu, linear, fe, Ke, ws, tangent=True):
-    """Internal force fe (24), tangent Ke (24 x 24) and strain energy of one element; ws:
-    the scratch arrays of `workspace()`. tangent=False: the force and energy alone (Ke left
-    at zero), the same fe to round-off (the residuals of a Newton with a kept LU)."""
-    x, d, L, rows, values, B, CB, base, Guu, Gup, V, H, A, fq, AR, T, Tm, e, W, psi, u, dd = ws
-    nodal_state(X, D, q, linear, x, d, L, psi, u, dd)
-    tying_shear(X, D, x, d, L, u, dd, rows, values, base)
-    if linear:
-        matvec(rows, q, values, 4)
-    cm, cb, cs = moduli(h, E, nu)
-    fe[:] = 0.0
-    Ke[:, :] = 0.0
-    Guu[:, :] = 0.0
-    Gup[:, :] = 0.0
-    V[:, :] = 0.0
-    A[:, :] = 0.0
-    fq[:] = 0.0
-    energy = 0.0
-    for gp in range(4):
-        J = gauss_strains(X, x, d, L, u, dd, gp, e, B, base, T, Tm)
-        if linear:
-            matvec(B, q, e, 6)
-        N0, N1, N2 = plane_stress(cm, nu, e[0], e[1], e[2])
-        M0, M1, M2 = plane_stress(cb, nu, e[3], e[4], e[5])
-        S = (N0, N1, N2, M0, M1, M2)
-        for k in range(6):
-            energy += 0.5 * J * e[k] * S[k]
-            for j in range(24):
-                fe[j] += J * B[k, j] * S[k]
-        if tangent:
-            _add_material(J, B, CB, cm, cb, nu, Ke)
-        shear_weights(gp, T, W)
-        for i in range(2):
-            gam = W[i, 0] * values[0] + W[i, 1] * values[1] + W[i, 2] * values[2] \
-                + W[i, 3] * values[3]
-            Q = cs * gam
-            energy += 0.5 * J * gam * Q
+@njit(cache=True)
+def reference_geometry(X, h, E, nu, Xg, Cg, A, Xt, mod):
+    """Everything of the reference configuration, once per structure (D130): per element e
+    and Gauss point g the base vectors Xg[e, g] = (X_,xi, X_,eta) and the covariant
+    plane-stress matrix Cg[e, g] = J Tm^T Cp Tm (Cp of `plane_stress` with k = 1, Tm of
+    `strain_transformation`); the shear matrix A[e] = k G t sum_g J W_g^T W_g (4 x 4, W of
+    `shear_weights`: the shear energy is 1/2 gamma_t . A gamma_t in the tying values); the
+    tying base vectors Xt[e, t] = X_,k at tying point t; mod[e] = (E t/(1-nu^2),
+    E t^3/(12 (1-nu^2)), k_d)."""
+    T, Tm, W, CT = np.zeros((2, 2)), np.zeros((3, 3)), np.zeros((2, 4)), np.zeros((3, 3))
+    for k in range(X.shape[0]):
+        cm, cb, cs = moduli(h[k], E[k], nu[k])
+        mod[k, 0], mod[k, 1], mod[k, 2] = cm, cb, DRILLING * cb
+        A[k] = 0.0
+        for g in range(4):
+            dN = GP_DN[g]
+            _combine(dN[:, 0], X[k], Xg[k, g, 0])
+            _combine(dN[:, 1], X[k], Xg[k, g, 1])
+            J = frame(Xg[k, g, 0], Xg[k, g, 1], T)
+            strain_transformation(T, Tm)
+            for s in range(3):
+                CT[0, s], CT[1, s], CT[2, s] = plane_stress(1.0, nu[k], Tm[0, s], Tm[1, s],
+                                                            Tm[2, s])
+            for r in range(3):
+                for s in range(3):
+                    Cg[k, g, r, s] = J * (Tm[0, r] * CT[0, s] + Tm[1, r] * CT[1, s]
+                                          + Tm[2, r] * CT[2, s])
+            shear_weights(g, T, W)
             for t in range(4):
-                fq[t] += J * W[i, t] * Q
                 for s in range(4):
-                    A[t, s] += J * cs * W[i, t] * W[i, s]
-        if tangent and not linear:
-            _gauss_geometric(gp, J, Tm, S, base, Guu, Gup, V)
-    if not tangent:
-        _add_shear_force(rows, fq, fe)
-        return energy + _drilling(D, q, h, E, nu, fe, Ke, False)
-    _add_shear(rows, A, fq, AR, fe, Ke)
-    if not linear:
-        _tying_geometric(x, fq, Gup, V, base)
-        _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke)
-    energy += _drilling(D, q, h, E, nu, fe, Ke, True)
-    return energy
+                    A[k, t, s] += J * cs * (W[0, t] * W[0, s] + W[1, t] * W[1, s])
+        for t in range(4):
+            _combine(TY_DN[t, :, TYING_DIRECTION[t]], X[k], Xt[k, t])
+
+
+def reference_arrays(X, h, E, nu):
+    """(Xg, Cg, A, Xt, mod) of `reference_geometry` for the element coordinates X (n, 4, 3)."""
+    n = X.shape[0]
+    out = (np.zeros((n, 4, 2, 3)), np.zeros((n, 4, 3, 3)), np.zeros((n, 4, 4)),
+           np.zeros((n, 4, 3)), np.zeros((n, 3)))
+    reference_geometry(X, h, E, nu, *out)
+    return out
 
 
 @njit(cache=True)
-def _gauss_geometric(gp, J, Tm, S, base, Guu, Gup, V):
-    """Accumulate the Hessian of S . e at a Gauss point as node-pair scalars (membrane Guu,
-    bending u-psi Gup) and the vectors V_a contracted with d^2 d_a (psi-psi)."""
-    dN = GP_DN[gp]
-    s0 = J * (Tm[0, 0] * S[0] + Tm[1, 0] * S[1] + Tm[2, 0] * S[2])
-    s1 = J * (Tm[0, 1] * S[0] + Tm[1, 1] * S[1] + Tm[2, 1] * S[2])
-    s2 = J * (Tm[0, 2] * S[0] + Tm[1, 2] * S[1] + Tm[2, 2] * S[2])
-    m0 = J * (Tm[0, 0] * S[3] + Tm[1, 0] * S[4] + Tm[2, 0] * S[5])
-    m1 = J * (Tm[0, 1] * S[3] + Tm[1, 1] * S[4] + Tm[2, 1] * S[5])
-    m2 = J * (Tm[0, 2] * S[3] + Tm[1, 2] * S[4] + Tm[2, 2] * S[5])
-    xxi, xeta = base[2], base[3]
+def workspace():
+    """Scratch arrays of the element evaluations, allocated once per assembly (none inside
+    the element loop)."""
+    return (np.zeros((4, 3)), np.zeros((4, 3, 3)), np.zeros(3), np.zeros((4, 3)),
+            np.zeros((4, 3)), np.zeros((12, 12)), np.zeros((12, 12)), np.zeros((16, 24)),
+            np.zeros((16, 24)), np.zeros((8, 3)), np.zeros((4, 3)), np.zeros(4), np.zeros(4),
+            np.zeros(24), np.zeros((4, 4)), np.zeros((4, 4)), np.zeros((4, 3)),
+            np.zeros((3, 3)), np.zeros(6))
+
+
+@njit(cache=True)
+def nodal_state(D, q, linear, d, L, psi, u, dd):
+    """Nodal displacements u (4x3), directors d (4x3), d d_a/d psi_a (4x3x3) and director
+    changes dd = d - D (4x3), which the strains use instead of differences of nearly equal
+    numbers (round-off, D102); q node-major."""
+    for a in range(4):
+        for i in range(3):
+            u[a, i] = 0.0 if linear else q[6 * a + i]
+            psi[i] = 0.0 if linear else q[6 * a + 3 + i]
+        director(psi, D[a], d[a], L[a], dd[a])
+
+
+@njit(cache=True, fastmath=True)
+def gauss_rows(g, Xg, u, d, dd, L, Bm, Bs, v):
+    """Covariant membrane (c) and bending (k) strains at Gauss point g and their rows: Bm[3g +
+    r] (translations, split order) and Bs[3g + r] (all 24 DOFs, split order). v gets u_,xi,
+    u_,eta, d_,xi, d_,eta, (d - D)_,xi, (d - D)_,eta, x_,xi, x_,eta. Returns (c0, c1, c2, k0,
+    k1, k2) = (eps_xixi, eps_etaeta, eps_xieta, kappa_xixi, kappa_etaeta, kappa_xieta)."""
+    dN = GP_DN[g]
+    Xxi, Xeta = Xg[g, 0], Xg[g, 1]
+    uxi, ueta, dxi, deta, ddxi, ddeta, xxi, xeta = v[0], v[1], v[2], v[3], v[4], v[5], v[6], \
+        v[7]
+    _combine(dN[:, 0], u, uxi)
+    _combine(dN[:, 1], u, ueta)
+    _combine(dN[:, 0], d, dxi)
+    _combine(dN[:, 1], d, deta)
+    _combine(dN[:, 0], dd, ddxi)
+    _combine(dN[:, 1], dd, ddeta)
+    for i in range(3):
+        xxi[i] = Xxi[i] + uxi[i]
+        xeta[i] = Xeta[i] + ueta[i]
+    # eps = X . u' + u' . u' / 2, kappa = X . (d - D)' + u' . d' (no cancellation)
+    c0 = _dot(Xxi, uxi) + 0.5 * _dot(uxi, uxi)
+    c1 = _dot(Xeta, ueta) + 0.5 * _dot(ueta, ueta)
+    c2 = 0.5 * (_dot(Xxi, ueta) + _dot(uxi, Xeta) + _dot(uxi, ueta))
+    k0 = _dot(Xxi, ddxi) + _dot(uxi, dxi)
+    k1 = _dot(Xeta, ddeta) + _dot(ueta, deta)
+    k2 = 0.5 * (_dot(Xxi, ddeta) + _dot(uxi, deta) + _dot(Xeta, ddxi) + _dot(ueta, dxi))
+    r0 = 3 * g
+    for a in range(4):
+        n0, n1 = dN[a, 0], dN[a, 1]
+        for i in range(3):
+            t, r = 3 * a + i, 12 + 3 * a + i
+            lx = xxi[0] * L[a, 0, i] + xxi[1] * L[a, 1, i] + xxi[2] * L[a, 2, i]
+            le = xeta[0] * L[a, 0, i] + xeta[1] * L[a, 1, i] + xeta[2] * L[a, 2, i]
+            Bm[r0, t] = n0 * xxi[i]
+            Bm[r0 + 1, t] = n1 * xeta[i]
+            Bm[r0 + 2, t] = 0.5 * (n0 * xeta[i] + n1 * xxi[i])
+            Bs[r0, t] = n0 * dxi[i]
+            Bs[r0 + 1, t] = n1 * deta[i]
+            Bs[r0 + 2, t] = 0.5 * (n0 * deta[i] + n1 * dxi[i])
+            Bs[r0, r] = n0 * lx
+            Bs[r0 + 1, r] = n1 * le
+            Bs[r0 + 2, r] = 0.5 * (n1 * lx + n0 * le)
+    return c0, c1, c2, k0, k1, k2
+
+
+@njit(cache=True, fastmath=True)
+def tying_rows(Xt, u, d, dd, L, Bs, xt, values, w):
+    """Covariant gamma_xi at B, D and gamma_eta at A, C: values (4) and rows Bs[12 + t] (split
+    order); gamma = X_,k . (d - D) + u_,k . d; xt[t] = x_,k at tying point t."""
+    ua, da, dda = w[0], w[1], w[2]
+    for t in range(4):
+        k = TYING_DIRECTION[t]
+        N, dN = TY_N[t], TY_DN[t, :, k]
+        _combine(dN, u, ua)
+        _combine(N, d, da)
+        _combine(N, dd, dda)
+        xa = xt[t]
+        for i in range(3):
+            xa[i] = Xt[t, i] + ua[i]
+        for a in range(4):
+            for i in range(3):
+                Bs[12 + t, 3 * a + i] = dN[a] * da[i]
+                Bs[12 + t, 12 + 3 * a + i] = N[a] * (xa[0] * L[a, 0, i] + xa[1] * L[a, 1, i]
+                                                     + xa[2] * L[a, 2, i])
+        values[t] = _dot(Xt[t], dda) + _dot(ua, da)
+
+
+@njit(cache=True, fastmath=True)
+def element_force_tangent(D, q, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, ws):
+    """Internal force fe (24) and, if `tangent`, tangent Ke (24 x 24) of one element in the
+    split DOF order (translations of the four nodes, then their rotations: SPLIT_ORDER), and
+    its strain energy; q node-major; (Xg, Cg, A, Xt, mod): the element's reference arrays
+    (`reference_geometry`); ws: `workspace()`. tangent=False: the same fe and energy, Ke not
+    touched (the residuals of a Newton with a kept LU, D87)."""
+    d, L, psi, u, dd, Bm, CBm, Bs, CBs, v, xt, values, fq, qs, Guu, Gup, V, H, S = ws
+    nodal_state(D, q, linear, d, L, psi, u, dd)
+    if linear:
+        for s in range(24):
+            qs[s] = q[SPLIT_ORDER[s]]
+    cm, cb, kd = mod[0], mod[1], mod[2]
+    fe[:] = 0.0
+    Guu[:, :] = 0.0
+    Gup[:, :] = 0.0
+    V[:, :] = 0.0
+    energy = 0.0
+    for g in range(4):
+        c0, c1, c2, k0, k1, k2 = gauss_rows(g, Xg, u, d, dd, L, Bm, Bs, v)
+        r0 = 3 * g
+        if linear:
+            c0, c1, c2 = _row_dot(Bm[r0], qs, 12), _row_dot(Bm[r0 + 1], qs, 12), \
+                _row_dot(Bm[r0 + 2], qs, 12)
+            k0, k1, k2 = _row_dot(Bs[r0], qs, 24), _row_dot(Bs[r0 + 1], qs, 24), \
+                _row_dot(Bs[r0 + 2], qs, 24)
+        C = Cg[g]
+        for r in range(3):
+            S[r] = cm * (C[r, 0] * c0 + C[r, 1] * c1 + C[r, 2] * c2)
+            S[3 + r] = cb * (C[r, 0] * k0 + C[r, 1] * k1 + C[r, 2] * k2)
+        energy += 0.5 * (c0 * S[0] + c1 * S[1] + c2 * S[2] + k0 * S[3] + k1 * S[4]
+                         + k2 * S[5])
+        for j in range(12):
+            fe[j] += Bm[r0, j] * S[0] + Bm[r0 + 1, j] * S[1] + Bm[r0 + 2, j] * S[2]
+        for j in range(24):
+            fe[j] += Bs[r0, j] * S[3] + Bs[r0 + 1, j] * S[4] + Bs[r0 + 2, j] * S[5]
+        if tangent:
+            for r in range(3):
+                for j in range(12):
+                    CBm[r0 + r, j] = cm * (C[r, 0] * Bm[r0, j] + C[r, 1] * Bm[r0 + 1, j]
+                                           + C[r, 2] * Bm[r0 + 2, j])
+                for j in range(24):
+                    CBs[r0 + r, j] = cb * (C[r, 0] * Bs[r0, j] + C[r, 1] * Bs[r0 + 1, j]
+                                           + C[r, 2] * Bs[r0 + 2, j])
+            if not linear:
+                _gauss_geometric(g, S, v, Guu, Gup, V)
+    tying_rows(Xt, u, d, dd, L, Bs, xt, values, v)
+    for t in range(4):
+        if linear:
+            values[t] = _row_dot(Bs[12 + t], qs, 24)
+    for t in range(4):
+        fq[t] = A[t, 0] * values[0] + A[t, 1] * values[1] + A[t, 2] * values[2] \
+            + A[t, 3] * values[3]
+        energy += 0.5 * values[t] * fq[t]
+    for j in range(24):
+        fe[j] += Bs[12, j] * fq[0] + Bs[13, j] * fq[1] + Bs[14, j] * fq[2] + Bs[15, j] * fq[3]
+    energy += _drilling_force(D, q, kd, fe)
+    if not tangent:
+        return energy
+    for t in range(4):
+        for j in range(24):
+            CBs[12 + t, j] = A[t, 0] * Bs[12, j] + A[t, 1] * Bs[13, j] + A[t, 2] * Bs[14, j] \
+                + A[t, 3] * Bs[15, j]
+    _material(Bm, CBm, Bs, CBs, Ke)
+    if not linear:
+        _tying_geometric(fq, xt, Gup, V)
+        _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke)
+    _drilling_tangent(D, kd, Ke)
+    return energy
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _row_dot(row, x, n):
+    acc = 0.0
+    for j in range(n):
+        acc += row[j] * x[j]
+    return acc
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _block(B, CB, rows, i, j, Ke, add):
+    """Ke[i:i+2, j:j+4] (+)= B[:rows, i:i+2]^T CB[:rows, j:j+4], in eight scalar accumulators
+    (the compiler packs them into two vector registers)."""
+    a0 = a1 = a2 = a3 = c0 = c1 = c2 = c3 = 0.0
+    for r in range(rows):
+        b, e, c = B[r, i], B[r, i + 1], CB[r]
+        x0, x1, x2, x3 = c[j], c[j + 1], c[j + 2], c[j + 3]
+        a0 += b * x0
+        a1 += b * x1
+        a2 += b * x2
+        a3 += b * x3
+        c0 += e * x0
+        c1 += e * x1
+        c2 += e * x2
+        c3 += e * x3
+    if add:
+        a0 += Ke[i, j]
+        a1 += Ke[i, j + 1]
+        a2 += Ke[i, j + 2]
+        a3 += Ke[i, j + 3]
+        c0 += Ke[i + 1, j]
+        c1 += Ke[i + 1, j + 1]
+        c2 += Ke[i + 1, j + 2]
+        c3 += Ke[i + 1, j + 3]
+    Ke[i, j], Ke[i, j + 1], Ke[i, j + 2], Ke[i, j + 3] = a0, a1, a2, a3
+    Ke[i + 1, j], Ke[i + 1, j + 1], Ke[i + 1, j + 2], Ke[i + 1, j + 3] = c0, c1, c2, c3
+
+
+@njit(cache=True, fastmath=True)
+def _material(Bm, CBm, Bs, CBs, Ke):
+    """Ke = Bs^T CBs (the 12 bending and 4 shear rows, all DOFs) + Bm^T CBm (the 12 membrane
+    rows, translations only; C symmetric): the 2 x 4 blocks on and above the diagonal 4 x 4
+    blocks, then the lower triangle mirrored (D131)."""
+    for i in range(0, 24, 2):
+        for j in range((i // 4) * 4, 24, 4):
+            _block(Bs, CBs, 16, i, j, Ke, False)
+    for i in range(0, 12, 2):
+        for j in range((i // 4) * 4, 12, 4):
+            _block(Bm, CBm, 12, i, j, Ke, True)
+    for i in range(4, 24):
+        for j in range((i // 4) * 4):
+            Ke[i, j] = Ke[j, i]
+
+
+@njit(cache=True)
+def _gauss_geometric(g, S, v, Guu, Gup, V):
+    """Accumulate the Hessian of S . e at Gauss point g as node-pair scalars (membrane Guu,
+    bending u-psi Gup) and the vectors V_a contracted with d^2 d_a (psi-psi); S: the
+    covariant resultants (they include the area factor J)."""
+    dN = GP_DN[g]
+    s0, s1, s2, m0, m1, m2 = S[0], S[1], S[2], S[3], S[4], S[5]
+    xxi, xeta = v[6], v[7]
     for a in range(4):
         for b in range(4):
             p00 = dN[a, 0] * dN[b, 0]
@@ -373,58 +442,61 @@ def _gauss_geometric(gp, J, Tm, S, base, Guu, Gup, V):
 
 
 @njit(cache=True)
-def _tying_geometric(x, fq, Gup, V, base):
-    """The shear part: fq[t] (the integrated shear weight of tying point t) times the Hessian
+def _tying_geometric(fq, xt, Gup, V):
+    """The shear part: fq[t] (the shear force conjugate to tying value t) times the Hessian
     of gamma_t = x_,k . d - X_,k . D (u-psi and psi-psi terms)."""
-    xa = base[0]
     for t in range(4):
-        k = TYING_DIRECTION[t]
-        N, dN = TY_N[t], TY_DN[t, :, k]
-        _combine(dN, x, xa)
+        N, dN = TY_N[t], TY_DN[t, :, TYING_DIRECTION[t]]
         for a in range(4):
             for b in range(4):
                 Gup[a, b] += fq[t] * dN[a] * N[b]
             for i in range(3):
-                V[a, i] += fq[t] * N[a] * xa[i]
+                V[a, i] += fq[t] * N[a] * xt[t, i]
 
 
 @njit(cache=True)
 def _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke):
-    """Ke += the accumulated geometric stiffness: Guu[a, b] I (u_a, u_b), Gup[a, b] L_b
-    (u_a, psi_b) and its transpose, and v_a . d^2 d_a / d psi_a^2 (psi_a, psi_a)."""
+    """Ke += the accumulated geometric stiffness (split order): Guu[a, b] I (u_a, u_b),
+    Gup[a, b] L_b (u_a, psi_b) and its transpose, and v_a . d^2 d_a / d psi_a^2 (psi_a,
+    psi_a)."""
     for a in range(4):
         for b in range(4):
             g = Guu[a, b]
             w = Gup[a, b]
             for i in range(3):
-                Ke[6 * a + i, 6 * b + i] += g
+                Ke[3 * a + i, 3 * b + i] += g
                 for j in range(3):
                     c = w * L[b, i, j]
-                    Ke[6 * a + i, 6 * b + 3 + j] += c
-                    Ke[6 * b + 3 + j, 6 * a + i] += c
+                    Ke[3 * a + i, 12 + 3 * b + j] += c
+                    Ke[12 + 3 * b + j, 3 * a + i] += c
         for i in range(3):
             psi[i] = q[6 * a + 3 + i]
         hessian_contracted(psi, D[a], V[a], H)
         for i in range(3):
             for j in range(3):
-                Ke[6 * a + 3 + i, 6 * a + 3 + j] += H[i, j]
+                Ke[12 + 3 * a + i, 12 + 3 * a + j] += H[i, j]
 
 
 @njit(cache=True)
-def _drilling(D, q, h, E, nu, fe, Ke, tangent):
-    """Penalty 1/2 k_d (psi_a . D_a)^2 per node (module docstring, D103)."""
-    kd = DRILLING * E * h**3 / (12.0 * (1.0 - nu * nu))
+def _drilling_force(D, q, kd, fe):
+    """Penalty 1/2 k_d (psi_a . D_a)^2 per node (module docstring, D103): energy, fe."""
     energy = 0.0
     for a in range(4):
         r = 6 * a + 3
         w = q[r] * D[a, 0] + q[r + 1] * D[a, 1] + q[r + 2] * D[a, 2]
         energy += 0.5 * kd * w * w
         for i in range(3):
-            fe[r + i] += kd * w * D[a, i]
-            if tangent:
-                for j in range(3):
-                    Ke[r + i, r + j] += kd * D[a, i] * D[a, j]
+            fe[12 + 3 * a + i] += kd * w * D[a, i]
     return energy
+
+
+@njit(cache=True)
+def _drilling_tangent(D, kd, Ke):
+    for a in range(4):
+        r = 12 + 3 * a
+        for i in range(3):
+            for j in range(3):
+                Ke[r + i, r + j] += kd * D[a, i] * D[a, j]
 
 
 @njit(cache=True)

@@ -28,8 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .kinematics import (gauss_strains, local_frame, moduli, nodal_state, shear_weights,
-                         tying_shear, workspace)
+from .kinematics import (SPLIT_ORDER, frame, gauss_rows, local_frame, moduli, nodal_state,
+                         plane_stress, shear_weights, strain_transformation, tying_rows,
+                         workspace)
 from .recovery import element_extrapolation, patch_recovery
 from .structure import QuadShellStructure
 
@@ -54,38 +55,49 @@ def resultants(structure: QuadShellStructure, u: np.ndarray):
     n = len(structure.mesh.elements)
     S, frames = np.zeros((n, 4, 8)), np.zeros((n, 4, 3, 3))
     h, E, nu = structure._material
-    _resultants(structure.reference_coordinates, structure.directors,
-                structure.element_displacements(u), h, E, nu, structure.linear, S, frames,
-                workspace())
+    Xg, _, _, Xt, _ = structure.reference
+    _resultants(structure.directors, structure.element_displacements(u), Xg, Xt, h, E, nu,
+                structure.linear, S, frames)
     return S, frames
 
 
 @njit(cache=True)
-def _resultants(X, D, ue, h, E, nu, linear, S, frames, ws):
-    x, d, L, rows, values, B, CB, base, Guu, Gup, V, H, A, fq, AR, T, Tm, e, W, psi, u, dd = ws
-    for k in range(X.shape[0]):
-        nodal_state(X[k], D[k], ue[k], linear, x, d, L, psi, u, dd)
-        tying_shear(X[k], D[k], x, d, L, u, dd, rows, values, base)
-        if linear:
-            for t in range(4):
-                values[t] = np.dot(rows[t], ue[k])
+def _resultants(D, ue, Xg, Xt, h, E, nu, linear, S, frames):
+    """The strains of `kinematics` (covariant, with their rows for the linear model) turned
+    to the local frame, e = Tm e_cov, and the local resultants."""
+    d, L, psi, u, dd, Bm, _, Bs, _, v, xt, values, _, qs, _, _, _, _, _ = workspace()
+    T, Tm, W = np.zeros((2, 2)), np.zeros((3, 3)), np.zeros((2, 4))
+    for k in range(D.shape[0]):
+        nodal_state(D[k], ue[k], linear, d, L, psi, u, dd)
+        for s in range(24):
+            qs[s] = ue[k, SPLIT_ORDER[s]]
         cm, cb, cs = moduli(h[k], E[k], nu[k])
         for gp in range(4):
-            gauss_strains(X[k], x, d, L, u, dd, gp, e, B, base, T, Tm)
+            c = gauss_rows(gp, Xg[k], u, d, dd, L, Bm, Bs, v)
             if linear:
-                for i in range(6):
-                    e[i] = np.dot(B[i], ue[k])
+                r0 = 3 * gp
+                c = (np.dot(Bm[r0], qs[:12]), np.dot(Bm[r0 + 1], qs[:12]),
+                     np.dot(Bm[r0 + 2], qs[:12]), np.dot(Bs[r0], qs), np.dot(Bs[r0 + 1], qs),
+                     np.dot(Bs[r0 + 2], qs))
+            frame(Xg[k, gp, 0], Xg[k, gp, 1], T)
+            strain_transformation(T, Tm)
             for blk in range(2):
-                c = cm if blk == 0 else cb
                 o = 3 * blk
-                S[k, gp, o] = c * (e[o] + nu[k] * e[o + 1])
-                S[k, gp, o + 1] = c * (nu[k] * e[o] + e[o + 1])
-                S[k, gp, o + 2] = c * 0.5 * (1.0 - nu[k]) * e[o + 2]
+                e = [Tm[i, 0] * c[o] + Tm[i, 1] * c[o + 1] + Tm[i, 2] * c[o + 2]
+                     for i in range(3)]
+                S[k, gp, o:o + 3] = plane_stress(cm if blk == 0 else cb, nu[k], e[0], e[1],
+                                                 e[2])
+        tying_rows(Xt[k], u, d, dd, L, Bs, xt, values, v)
+        if linear:
+            for t in range(4):
+                values[t] = np.dot(Bs[12 + t], qs)
+        for gp in range(4):
+            frame(Xg[k, gp, 0], Xg[k, gp, 1], T)
             shear_weights(gp, T, W)
             for i in range(2):
                 S[k, gp, 6 + i] = cs * (W[i, 0] * values[0] + W[i, 1] * values[1]
                                         + W[i, 2] * values[2] + W[i, 3] * values[3])
-            local_frame(base[0], base[1], frames[k, gp])
+            local_frame(Xg[k, gp, 0], Xg[k, gp, 1], frames[k, gp])
 
 
 def local_stresses(S: np.ndarray, t: np.ndarray, z_over_t: float) -> np.ndarray:

@@ -21,7 +21,8 @@ from ...mesh.core import ShellMesh
 from ..assembly import AssembledOperators, CsrPattern, DofMap, scatter_matrix, scatter_vector
 from ..errors import ShellError
 from ..section import ShellSection
-from .kinematics import element_force_tangent, element_mass, workspace
+from .kinematics import (SPLIT_ORDER, element_force_tangent, element_mass, reference_arrays,
+                         workspace)
 
 DOFS_PER_NODE = 6
 U_X, U_Y, U_Z, PSI_X, PSI_Y, PSI_Z = range(6)
@@ -137,29 +138,28 @@ class QuadShellStructure(AssembledOperators):
         self.element_dofs = self.dofs.element_dofs(elements)
         self._material = tuple(np.ascontiguousarray(a, dtype=float) for a in (
             self.section.thickness, self.section.youngs_modulus, self.section.poisson_ratio))
+        self.reference = reference_arrays(self.reference_coordinates, *self._material)
+        self.split_positions, self.split_equations = split_scatter_map(self.pattern)
         self._full_mass = None
 
     # -- operators -----------------------------------------------------------------------
 
     def _assemble(self, u: np.ndarray, linear: bool):
-        data = self.pattern.new_data()
-        f = np.zeros(self.pattern.n_equations)
-        h, E, nu = self._material
-        energy = assemble_internal(self.reference_coordinates, self.directors,
-                                   self.element_displacements(u), h, E, nu, linear,
-                                   self.pattern.element_positions,
-                                   self.pattern.element_equations, data, f, workspace())
-        return f, data, float(energy)
+        n, nnz = self.pattern.n_equations, self.pattern.indices.size
+        data, f = np.zeros(nnz + 1), np.zeros(n + 1)  # the last entries: supported DOFs
+        energy = assemble_internal(self.directors, self.element_displacements(u),
+                                   *self.reference, linear, self.split_positions,
+                                   self.split_equations, data, f)
+        return f[:n], data[:nnz], float(energy)
 
     def internal_force(self, u: np.ndarray) -> np.ndarray:
         """f_int(u) alone: the element forces without their tangents (D87; the coupled Newton's
         residuals between refactorizations)."""
-        f = np.zeros(self.pattern.n_equations)
-        h, E, nu = self._material
-        assemble_forces(self.reference_coordinates, self.directors,
-                        self.element_displacements(u), h, E, nu, self.linear,
-                        self.pattern.element_equations, f, workspace())
-        return f
+        n = self.pattern.n_equations
+        f = np.zeros(n + 1)
+        assemble_forces(self.directors, self.element_displacements(u), *self.reference,
+                        self.linear, self.split_equations, f)
+        return f[:n]
 
     def mass(self) -> sp.csr_matrix:
         """Consistent mass on the free equations."""
@@ -227,26 +227,46 @@ def _check_elements(xe: np.ndarray):
         raise ShellError(f"shell element {bad} is not convex (a corner Jacobian is <= 0)")
 
 
+def split_scatter_map(pattern: CsrPattern) -> tuple[np.ndarray, np.ndarray]:
+    """The CSR data position of every element matrix entry and the equation of every element
+    DOF in the kernel's split DOF order (`kinematics.SPLIT_ORDER`), int32; a supported DOF's
+    entries point at one extra slot past the end (nnz, n_equations), so the scatter has no
+    branch (D131)."""
+    positions = pattern.element_positions[:, SPLIT_ORDER][:, :, SPLIT_ORDER]
+    equations = pattern.element_equations[:, SPLIT_ORDER]
+    positions = np.where(positions < 0, pattern.indices.size, positions).astype(np.int32)
+    equations = np.where(equations < 0, pattern.n_equations, equations).astype(np.int32)
+    return np.ascontiguousarray(positions), np.ascontiguousarray(equations)
+
+
 @njit(cache=True)
-def assemble_internal(X, D, ue, h, E, nu, linear, positions, equations, data, f, ws):
-    """Add element forces into f and tangents into data; returns the strain energy."""
-    fe, Ke = np.zeros(NODE_DOFS), np.zeros((NODE_DOFS, NODE_DOFS))
+def assemble_internal(D, ue, Xg, Cg, A, Xt, mod, linear, positions, equations, data, f):
+    """Add element forces into f and tangents into data (both one entry longer: the slot of
+    the supported DOFs, `split_scatter_map`); returns the strain energy. The elements are
+    added in their order: the sums are the same bits run to run."""
+    fe, Ke, ws = np.zeros(NODE_DOFS), np.zeros((NODE_DOFS, NODE_DOFS)), workspace()
     energy = 0.0
-    for k in range(X.shape[0]):
-        energy += element_force_tangent(X[k], D[k], ue[k], h[k], E[k], nu[k], linear, fe, Ke,
-                                        ws)
-        scatter_matrix(positions[k], Ke, data)
-        scatter_vector(equations[k], fe, f)
+    for k in range(D.shape[0]):
+        energy += element_force_tangent(D[k], ue[k], Xg[k], Cg[k], A[k], Xt[k], mod[k],
+                                        linear, True, fe, Ke, ws)
+        p, e = positions[k], equations[k]
+        for i in range(NODE_DOFS):
+            f[e[i]] += fe[i]
+            for j in range(NODE_DOFS):
+                data[p[i, j]] += Ke[i, j]
     return energy
 
 
 @njit(cache=True)
-def assemble_forces(X, D, ue, h, E, nu, linear, equations, f, ws):
-    """Add the element forces alone into f."""
-    fe, Ke = np.zeros(NODE_DOFS), np.zeros((NODE_DOFS, NODE_DOFS))
-    for k in range(X.shape[0]):
-        element_force_tangent(X[k], D[k], ue[k], h[k], E[k], nu[k], linear, fe, Ke, ws, False)
-        scatter_vector(equations[k], fe, f)
+def assemble_forces(D, ue, Xg, Cg, A, Xt, mod, linear, equations, f):
+    """Add the element forces alone into f (one entry longer, as `assemble_internal`)."""
+    fe, Ke, ws = np.zeros(NODE_DOFS), np.zeros((NODE_DOFS, NODE_DOFS)), workspace()
+    for k in range(D.shape[0]):
+        element_force_tangent(D[k], ue[k], Xg[k], Cg[k], A[k], Xt[k], mod[k], linear, False,
+                              fe, Ke, ws)
+        e = equations[k]
+        for i in range(NODE_DOFS):
+            f[e[i]] += fe[i]
 
 
 @njit(cache=True)
