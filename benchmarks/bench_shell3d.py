@@ -7,7 +7,9 @@ memory.
 Builds a half cylinder (R = 0.2 m, L = 1 m, t = 2.5 mm, aluminium) of n_axial x
 n_circumferential quadrilaterals (default 60 x 30 = 1,800, the paper's shell count), clamped
 on all four edges, in a loaded nonlinear state (follower pressure 1 bar inside, self-weight),
-and times, best and median of many repeats after the numba warm-up: the internal force + tangent assembly (the issue's
+and times, best and median of many repeats after the numba warm-up (wall time, and for the
+assembly also the CPU time of the assembling thread, which other jobs on a loaded machine do not
+add to): the internal force + tangent assembly (the issue's
 target: <= 5 ms for 1,800 elements), the symmetric-mode LU (D106), one static Newton iteration
 (assembly + load + load stiffness + factor + solve) and one Newmark iteration. Reports the
 memory of the structure (its arrays and the process peak) and the machine and its load.
@@ -39,7 +41,7 @@ from tankfsi.shells import Newmark, ShellState, solve_static
 from tankfsi.shells.quad import geometries
 from tankfsi.shells.quad.loads import QuadPressureLoad, QuadShellLoad
 from tankfsi.shells.quad.structure import quad_shell_structure
-from machine_info import best_of, machine_line
+from machine_info import best_cpu_of, best_of, machine_line
 
 TARGET_MS = 5.0
 
@@ -74,7 +76,8 @@ def assembly_only(out: str) -> None:
     s, _, u = loaded_cylinder()
     f, K = s.internal_force_and_tangent(u)
     best, median = best_of(lambda: s.internal_force_and_tangent(u), 100)
-    np.savez(out, f=f, data=K.data, best=best, median=median)
+    cpu, _ = best_cpu_of(lambda: s.internal_force_and_tangent(u), 100)
+    np.savez(out, f=f, data=K.data, best=best, median=median, cpu=cpu)
 
 
 def extract(ref: str, into: Path) -> Path:
@@ -109,11 +112,14 @@ def compare(ref: str, rounds: int) -> None:
     for name, runs in results.items():
         best = min(float(r["best"]) for r in runs)
         median = statistics.median(float(r["median"]) for r in runs)
-        stats[name] = best, median
-        print(f"  {name:12s} best {best:7.3f}   median of medians {median:7.3f}")
-    (b0, m0), (b1, m1) = stats.values()
-    print(f"  ratio this / {ref}: best {b0 / b1:.3f}, median {m0 / m1:.3f}; target "
-          f"<= {TARGET_MS} ms: {'met' if b0 <= TARGET_MS else 'NOT met'} (best)")
+        cpu = min(float(r["cpu"]) if "cpu" in r else np.nan for r in runs)
+        stats[name] = best, median, cpu
+        print(f"  {name:12s} best {best:7.3f}   median of medians {median:7.3f}   "
+              f"best thread CPU time {cpu:7.3f}")
+    (b0, m0, c0), (b1, m1, c1) = stats.values()
+    print(f"  ratio this / {ref}: best {b0 / b1:.3f}, median {m0 / m1:.3f}, CPU time "
+          f"{c0 / c1:.3f}; target <= {TARGET_MS} ms: {'met' if b0 <= TARGET_MS else 'NOT met'} "
+          "(best wall)")
     a, b = (results[name][0] for name in checkouts)
     df = np.abs(a["f"] - b["f"]).max() / np.abs(b["f"]).max()
     dk = np.abs(a["data"] - b["data"]).max() / np.abs(b["data"]).max()
@@ -137,6 +143,8 @@ def main(n_axial: int = 60, n_circumferential: int = 30) -> None:
         r, A, _ = nm.residual_and_tangent(u, state, load, 1e-5)
         return s.factorize(A).solve(-r)
 
+    cpu = {"assemble f_int + K_T": best_cpu_of(lambda: s.internal_force_and_tangent(u), 100),
+           "assemble f_int only": best_cpu_of(lambda: s.internal_force(u), 100)}
     rows = [("assemble f_int + K_T", best_of(lambda: s.internal_force_and_tangent(u))),
             ("assemble f_int only", best_of(lambda: s.internal_force(u))),
             ("factor K_T (symmetric-mode LU)", best_of(lambda: s.factorize(K), 20)),
@@ -149,7 +157,8 @@ def main(n_axial: int = 60, n_circumferential: int = 30) -> None:
     print(f"structure: {len(mesh.elements)} MITC4 elements, {s.n_dofs} DOFs, "
           f"{s.dofs.n_equations} equations, {K.nnz} non-zeros, LU fill {lu.L.nnz + lu.U.nnz}")
     for name, (best, median) in rows:
-        print(f"  {name:32s} best {best:8.3f} ms   median {median:8.3f} ms")
+        extra = (f"   thread CPU time best {cpu[name][0]:7.3f} ms" if name in cpu else "")
+        print(f"  {name:32s} best {best:8.3f} ms   median {median:8.3f} ms{extra}")
     best = rows[0][1][0]
     print(f"  assembly target <= {TARGET_MS} ms for 1,800 elements: "
           f"{'met' if best * 1800 / len(mesh.elements) <= TARGET_MS else 'NOT met'} "

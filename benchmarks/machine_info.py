@@ -45,6 +45,18 @@ def best_of(fun, repeats: int = 50) -> tuple[float, float]:
     return 1e3 * min(times), 1e3 * float(np.median(times))
 
 
+def best_cpu_of(fun, repeats: int = 50) -> tuple[float, float]:
+    """(best, median) CPU time of the calling thread for fun() in ms after one warm-up call:
+    what the other jobs of a loaded machine do not add to (a wall time they do)."""
+    fun()
+    times = []
+    for _ in range(repeats):
+        t0 = time.thread_time()
+        fun()
+        times.append(time.thread_time() - t0)
+    return 1e3 * min(times), 1e3 * float(np.median(times))
+
+
 def extract(ref: str, into: Path, root: Path = Path(__file__).resolve().parents[1]) -> Path:
     """The tree of git ref REF of this repository (`git archive`) in `into`/checkout."""
     target = into / "checkout"

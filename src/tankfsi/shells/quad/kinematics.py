@@ -76,6 +76,11 @@ def _shape_table(points):
 
 GP_N, GP_DN = _shape_table(GAUSS_POINTS)  # (4 points, 4 nodes), (4, 4, 2)
 TY_N, TY_DN = _shape_table(TYING_POINTS)
+# d^2 (covariant membrane strains) / d u_a d u_b at the Gauss points: (4, 3, 4, 4)
+GP_PAIRS = np.stack([GP_DN[:, :, None, 0] * GP_DN[:, None, :, 0],
+                     GP_DN[:, :, None, 1] * GP_DN[:, None, :, 1],
+                     0.5 * (GP_DN[:, :, None, 0] * GP_DN[:, None, :, 1]
+                            + GP_DN[:, :, None, 1] * GP_DN[:, None, :, 0])], axis=1)
 
 
 SPLIT_ORDER = np.array([6 * a + i for a in range(4) for i in range(3)]
@@ -360,11 +365,12 @@ def element_force_tangent(D, q, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, ws)
         for j in range(24):
             CBs[12 + t, j] = A[t, 0] * Bs[12, j] + A[t, 1] * Bs[13, j] + A[t, 2] * Bs[14, j] \
                 + A[t, 3] * Bs[15, j]
-    _material(Bm, CBm, Bs, CBs, Ke)
+    Ke[:, :] = 0.0
     if not linear:
         _tying_geometric(fq, xt, Gup, V)
         _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke)
     _drilling_tangent(D, kd, Ke)
+    _material(Bm, CBm, Bs, CBs, Ke)
     return energy
 
 
@@ -407,12 +413,13 @@ def _block(B, CB, rows, i, j, Ke, add):
 
 @njit(cache=True, fastmath=True)
 def _material(Bm, CBm, Bs, CBs, Ke):
-    """Ke = Bs^T CBs (the 12 bending and 4 shear rows, all DOFs) + Bm^T CBm (the 12 membrane
-    rows, translations only; C symmetric): the 2 x 4 blocks on and above the diagonal 4 x 4
-    blocks, then the lower triangle mirrored (D131)."""
+    """Ke += Bs^T CBs (the 12 bending and 4 shear rows, all DOFs) + Bm^T CBm (the 12
+    membrane rows, translations only; C symmetric) on and above the diagonal 4 x 4 blocks, in
+    2 x 4 blocks; then the lower triangle is mirrored from the upper one (D131): of the other
+    terms of Ke only their upper part counts."""
     for i in range(0, 24, 2):
         for j in range((i // 4) * 4, 24, 4):
-            _block(Bs, CBs, 16, i, j, Ke, False)
+            _block(Bs, CBs, 16, i, j, Ke, True)
     for i in range(0, 12, 2):
         for j in range((i // 4) * 4, 12, 4):
             _block(Bm, CBm, 12, i, j, Ke, True)
@@ -421,27 +428,25 @@ def _material(Bm, CBm, Bs, CBs, Ke):
             Ke[i, j] = Ke[j, i]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def _gauss_geometric(g, S, v, Guu, Gup, V):
     """Accumulate the Hessian of S . e at Gauss point g as node-pair scalars (membrane Guu,
     bending u-psi Gup) and the vectors V_a contracted with d^2 d_a (psi-psi); S: the
     covariant resultants (they include the area factor J)."""
-    dN = GP_DN[g]
+    dN, P = GP_DN[g], GP_PAIRS[g]
     s0, s1, s2, m0, m1, m2 = S[0], S[1], S[2], S[3], S[4], S[5]
     xxi, xeta = v[6], v[7]
     for a in range(4):
         for b in range(4):
-            p00 = dN[a, 0] * dN[b, 0]
-            p11 = dN[a, 1] * dN[b, 1]
-            p01 = 0.5 * (dN[a, 0] * dN[b, 1] + dN[a, 1] * dN[b, 0])
-            Guu[a, b] += s0 * p00 + s1 * p11 + s2 * p01
-            Gup[a, b] += m0 * p00 + m1 * p11 + m2 * p01
+            Guu[a, b] += s0 * P[0, a, b] + s1 * P[1, a, b] + s2 * P[2, a, b]
+            Gup[a, b] += m0 * P[0, a, b] + m1 * P[1, a, b] + m2 * P[2, a, b]
+        w0 = m0 * dN[a, 0] + 0.5 * m2 * dN[a, 1]
+        w1 = m1 * dN[a, 1] + 0.5 * m2 * dN[a, 0]
         for i in range(3):
-            V[a, i] += m0 * dN[a, 0] * xxi[i] + m1 * dN[a, 1] * xeta[i] \
-                + m2 * 0.5 * (dN[a, 1] * xxi[i] + dN[a, 0] * xeta[i])
+            V[a, i] += w0 * xxi[i] + w1 * xeta[i]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def _tying_geometric(fq, xt, Gup, V):
     """The shear part: fq[t] (the shear force conjugate to tying value t) times the Hessian
     of gamma_t = x_,k . d - X_,k . D (u-psi and psi-psi terms)."""
@@ -454,27 +459,26 @@ def _tying_geometric(fq, xt, Gup, V):
                 V[a, i] += fq[t] * N[a] * xt[t, i]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke):
-    """Ke += the accumulated geometric stiffness (split order): Guu[a, b] I (u_a, u_b),
-    Gup[a, b] L_b (u_a, psi_b) and its transpose, and v_a . d^2 d_a / d psi_a^2 (psi_a,
-    psi_a)."""
+    """The geometric stiffness into a zeroed Ke (split order): Guu[a, b] I (u_a, u_b),
+    Gup[a, b] L_b (u_a, psi_b), and v_a . d^2 d_a / d psi_a^2 (psi_a, psi_a); the (psi_b, u_a)
+    transpose lies below the diagonal blocks, where `_material` mirrors Ke."""
     for a in range(4):
-        for b in range(4):
-            g = Guu[a, b]
-            w = Gup[a, b]
-            for i in range(3):
-                Ke[3 * a + i, 3 * b + i] += g
-                for j in range(3):
-                    c = w * L[b, i, j]
-                    Ke[3 * a + i, 12 + 3 * b + j] += c
-                    Ke[12 + 3 * b + j, 3 * a + i] += c
+        for i in range(3):
+            r = 3 * a + i
+            for b in range(4):
+                w = Gup[a, b]
+                Ke[r, 3 * b + i] = Guu[a, b]
+                Ke[r, 12 + 3 * b] = w * L[b, i, 0]
+                Ke[r, 13 + 3 * b] = w * L[b, i, 1]
+                Ke[r, 14 + 3 * b] = w * L[b, i, 2]
         for i in range(3):
             psi[i] = q[6 * a + 3 + i]
         hessian_contracted(psi, D[a], V[a], H)
         for i in range(3):
             for j in range(3):
-                Ke[12 + 3 * a + i, 12 + 3 * a + j] += H[i, j]
+                Ke[12 + 3 * a + i, 12 + 3 * a + j] = H[i, j]
 
 
 @njit(cache=True)
