@@ -20,6 +20,10 @@ subprocess with PYTHONPATH = the checkout's `src`, alternating A B A B over the 
 change of the machine's load hits both; prints the best and median times, the ratios this /
 REF, the load before and after, and whether both checkouts assemble the same f_int and K_T
 (relative difference).
+
+Measured (2-core Intel Xeon VM, load average 7-10 from other jobs): f_int + K_T 10.6-10.9 ms
+best wall, 8.0-8.1 ms thread CPU time; --baseline f05de60: ratio 0.67 (wall and CPU), f_int
+and K_T the same to 2e-13 / 1e-14 (docs/shells.md, D130-D132).
 """
 
 from __future__ import annotations
