@@ -18,7 +18,7 @@ import scipy.sparse.linalg as spla
 from numba import njit
 
 from ...mesh.core import ShellMesh
-from ..assembly import AssembledOperators, CsrPattern, DofMap, scatter_matrix, scatter_vector
+from ..assembly import AssembledOperators, CsrPattern, DofMap, scatter_matrix
 from ..errors import ShellError
 from ..section import ShellSection
 from .kinematics import (SPLIT_ORDER, element_force_tangent, element_mass, reference_arrays,
