@@ -332,6 +332,9 @@ def test_domed_3d_static_against_the_axisymmetric_model(tmp_path):
                                      | {"element_size": h}})
         out[model] = static_analysis(case, RunFolder(tmp_path / model))
     a, b = out["3d"], out["axisymmetric"]
+    for s in (a, b):  # the follower load on the bulged wall: ~5e-5 (see above)
+        assert s["support_reaction_z_n"] == pytest.approx(
+            s["fuel_weight_in_frame_n"] + s["shell_weight_in_frame_n"], rel=1e-3)
     assert a["bottom_centre_deflection_m"] == pytest.approx(b["bottom_centre_deflection_m"],
                                                             rel=3e-2)
     assert a["bottom_centre_von_mises_pa"]["mid"] == pytest.approx(

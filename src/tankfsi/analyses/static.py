@@ -97,10 +97,7 @@ def analytic_references(case: Case, a: float) -> dict:
 def equilibrium(case: Case, structure, fuel, load, u: np.ndarray) -> dict:
     """The supports' total vertical reaction on the shell (from the internal forces at the
     supported DOFs; upward positive under the boost) next to the weights in the frame of the
-    fuel (rho_F a V, V the fuel mesh's volume) and of the shell: their sum at equilibrium
-    (the axisymmetric shell; 3D reports no reaction yet)."""
-    if not hasattr(structure, "internal_force_full"):
-        return {}
+    fuel (rho_F a V, V the fuel mesh's volume) and of the shell: their sum at equilibrium."""
     g = full_body_force(case, structure.mesh)
     vertical = structure.mesh.space.vertical
     residual = structure.internal_force_full(u) - load.force(structure, u)

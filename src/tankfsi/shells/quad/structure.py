@@ -141,6 +141,8 @@ class QuadShellStructure(AssembledOperators):
         self.reference = reference_arrays(self.reference_coordinates, *self._material)
         self.split_positions, self.split_equations = split_scatter_map(self.pattern)
         self._full_mass = None
+        self._full_equations = np.ascontiguousarray(  # every DOF, in the kernel's order
+            self.element_dofs[:, SPLIT_ORDER].astype(np.int32))
 
     # -- operators -----------------------------------------------------------------------
 
@@ -160,6 +162,13 @@ class QuadShellStructure(AssembledOperators):
         assemble_forces(self.directors, self.element_displacements(u), *self.reference,
                         self.linear, self.split_equations, f)
         return f[:n]
+
+    def internal_force_full(self, u: np.ndarray) -> np.ndarray:
+        """f_int(u) on every DOF, the supported ones included (their support reactions)."""
+        f = np.zeros(self.n_dofs)
+        assemble_forces(self.directors, self.element_displacements(u), *self.reference,
+                        self.linear, self._full_equations, f)
+        return f
 
     def mass(self) -> sp.csr_matrix:
         """Consistent mass on the free equations."""
