@@ -178,16 +178,73 @@ def test_chain_curve_through_coincident_nodes():
     from tankfsi.ale import kernels
 
     x = np.array([[0.0, 0.0], [0.1, 0.0], [0.1, 0.0], [0.3, 0.05]])
-    curve, s, t = np.empty((4, 4)), np.empty(4), np.empty(4)
-    kernels.chain_curves(x, np.array([0, 4]), np.arange(4), curve, s, t, True)
+    curve, s, t = np.empty((4, 5)), np.empty(4), np.empty(4)
+    kernels.chain_curves(x, np.array([0, 4]), np.arange(4), curve, s, t, True, np.array([False]))
     assert np.all(np.isfinite(curve)) and np.all(np.isfinite(t))
     np.testing.assert_allclose(curve[:, :2], x)
     chord = (x[3] - x[1]) / np.linalg.norm(x[3] - x[1])
-    np.testing.assert_allclose(curve[2, 2:], chord, rtol=1e-12)
+    np.testing.assert_allclose(curve[2, 2:4], chord, rtol=1e-12)
     for s_q, point in zip(s, x):
         np.testing.assert_allclose(kernels.point_on_curve(curve, s, 0, 4, s_q), point, atol=1e-15)
     same = np.zeros((3, 2))
-    curve3 = np.empty((3, 4))
+    curve3 = np.empty((3, 5))
     kernels.chain_curves(same, np.array([0, 3]), np.arange(3), curve3, np.empty(3), np.empty(3),
-                         True)
-    np.testing.assert_allclose(curve3[:, 2:], 0.0)
+                         True, np.array([True]))
+    np.testing.assert_allclose(curve3[:, 2:4], 0.0)
+
+
+@pytest.mark.parametrize("spacing", ["chord", "arc_length"])
+def test_contact_corner_keeps_wall_spacing(spacing):
+    """Issue 13, the contact-line corner (D140). On the finest no-baffle mesh of the mesh study
+    (h = 0.005 m, edge_grading 0.25: 1.25 mm corner cells) the coupled run folded at ~33 ms:
+    the sliding contact node sat 1.2 mm below the surface node beside it, which the fuel had
+    carried to 0.16 mm from the wall (docs/validation.md). One smoothing step from exactly that
+    state: the chord spacing rule puts the node back at its initial 1.25 mm from the wall (to
+    the 1% the meniscus' tilt of the chord allows); measuring spacing by arc length, the
+    steep last segment takes the node's share of the parameter and leaves it within 0.25 mm
+    of the wall, the drift the coupled run showed."""
+    mesh = paper_mesh("no_baffle", 0.005, 0.25)
+    ale = ALEMotion(mesh, numerics("no_baffle", smoothing="every_step"), surface_spacing=spacing)
+    chain = ale.roles.chain_nodes[ale.roles.chain_ptr[0]:ale.roles.chain_ptr[1]]
+    surface = mesh.boundary_nodes("free_surface")
+    assert set(chain) == set(surface)
+    x = mesh.points
+    by_r = surface[np.argsort(x[surface, 0])]
+    contact, beside = by_r[-1], by_r[-2]
+    gap0 = R - x[beside, 0]
+    assert abs(gap0 - 0.00125) < 1e-6 and x[contact, 0] == R
+    dt = 1e-3
+    v = np.zeros_like(x)
+    v[contact] = [0.0, -1.2]  # the contact node slides 1.2 mm down the wall (D43) ...
+    v[beside] = [1.09, 0.0]  # ... the node beside it is carried to 0.16 mm from the wall
+    update = ale.step(x.copy(), v, dt)
+    assert update.smoothed
+    gap = R - update.points[beside, 0]
+    if spacing == "chord":
+        assert abs(gap - gap0) < 0.01 * gap0
+        r = np.sort(update.points[surface, 0])
+        np.testing.assert_allclose(r, np.sort(x[surface, 0]), atol=0.01 * gap0)
+    else:
+        assert gap < 0.2 * gap0
+    assert update.min_scaled_jacobian > 0.05
+
+
+def test_smoothing_through_a_zero_length_surface_segment():
+    """Issue 13, the ZeroDivisionError of `chain_curves` (D97) through the whole (S2) step:
+    the (S1) move puts the surface node beside the contact node exactly onto it (a zero-length
+    segment of the surface chain). The step is a handled case: smoothing puts the node back at
+    its initial spacing from the wall (D140) and the mesh is valid."""
+    mesh = paper_mesh("no_baffle", 0.02, 0.25)
+    ale = ALEMotion(mesh, numerics("no_baffle", smoothing="every_step"))
+    x = mesh.points
+    surface = mesh.boundary_nodes("free_surface")
+    by_r = surface[np.argsort(x[surface, 0])]
+    contact, beside = by_r[-1], by_r[-2]
+    dt = 1e-3
+    v = np.zeros_like(x)
+    v[beside] = (x[contact] - x[beside]) / dt
+    update = ale.step(x.copy(), v, dt)
+    assert update.smoothed and np.all(np.isfinite(update.points))
+    gap0 = R - x[beside, 0]
+    assert abs((R - update.points[beside, 0]) - gap0) < 1e-3 * gap0
+    assert update.min_scaled_jacobian > 0.5

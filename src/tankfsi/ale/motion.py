@@ -13,6 +13,7 @@ Decisions D30-D36 in docs/decisions.md.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from typing import NamedTuple
 
@@ -82,6 +83,17 @@ def nearest_neighbour_distance(points: np.ndarray, roles) -> np.ndarray:
     return np.minimum.reduceat(gap, roles.indptr[:-1])
 
 
+def surface_spacing_roles(roles, surface_spacing: str):
+    """The node roles with the free-surface chains' spacing rule of D140 ('chord') or the
+    arc length along the surface ('arc_length')."""
+    if surface_spacing not in ("chord", "arc_length"):
+        raise ValueError(f"surface_spacing must be 'chord' or 'arc_length', got "
+                         f"{surface_spacing!r}")
+    if surface_spacing == "chord":
+        return roles
+    return dataclasses.replace(roles, chain_projected=np.zeros_like(roles.chain_projected))
+
+
 class ALEMotion:
     """Mesh motion of one fuel mesh. Connectivity, node roles and neighbour lists are built
     once; `step` is allocation-light and runs in numba kernels.
@@ -96,6 +108,10 @@ class ALEMotion:
     weighting: 'inverse_distance' (1/|X_A - X_M|^2, D31) or 'simple' (the paper's).
     boundary_curve: the curve through the (S1) boundary nodes on which (S2-1) places them:
         'cubic' (C1 Hermite, parabolic tangents) or 'linear' (D30).
+    surface_spacing: how (S2-1) measures the spacing of the free-surface nodes: 'chord'
+        (default, D140: along the surface's end-to-end chord, so each node keeps its fraction
+        of the axis-to-contact-node distance and the node beside the contact node keeps its
+        distance from the wall) or 'arc_length' (along the surface curve, the rule before D140).
     max_smoothing_courant: if set, a smoothing event moves no node by more than this many
         local cell sizes (the rest follows at the next steps, D36); None = the paper's.
     quality_trigger: also smooth when the min scaled Jacobian falls below this fraction of its
@@ -109,11 +125,11 @@ class ALEMotion:
                  smoothing_form: str = "displacement", weighting: str = "inverse_distance",
                  quality_trigger: float = 0.6, inversion_limit: float = 0.05,
                  max_iterations: int = 50, boundary_curve: str = "cubic",
-                 max_smoothing_courant: float | None = None):
+                 max_smoothing_courant: float | None = None, surface_spacing: str = "chord"):
         self.measures = measures_for(mesh.space.cell_type)
         self.vertical = mesh.space.vertical
         self.cells = np.ascontiguousarray(mesh.cells, dtype=np.int64)
-        self.roles = node_roles(mesh, wall_slip)
+        self.roles = surface_spacing_roles(node_roles(mesh, wall_slip), surface_spacing)
         self.mode = numerics.smoothing
         self.signal_speed = sound_speed + numerics.peak_flow_velocity  # c + u of Eq. (37)
         self.quality_trigger = quality_trigger

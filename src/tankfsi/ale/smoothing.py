@@ -32,18 +32,18 @@ class Smoother:
         self.reference = initial.copy() if displacement else np.zeros_like(initial)
         n_chain = len(roles.chain_nodes)
         self.sigma = np.zeros(n_chain)  # tangential reference parameter of Eq. (34)
-        self.curve = np.empty((n_chain, 4))  # points and tangents of the boundary curves
+        self.curve = np.empty((n_chain, 5))  # points, tangents, spacing parameters of the curves
         self.curve_s, self.t = np.empty(n_chain), np.empty(n_chain)
         if displacement:
             k.chain_curves(initial, roles.chain_ptr, roles.chain_nodes, self.curve,
-                           self.curve_s, self.sigma, False)
+                           self.curve_s, self.sigma, False, roles.chain_projected)
         self.weights = averaging_weights(roles, initial, weighting)
 
     def boundary_curves(self, x):
         """The curves through the (S1) positions of every chain, which (S2-1) keeps."""
         r = self.roles
         k.chain_curves(x, r.chain_ptr, r.chain_nodes, self.curve, self.curve_s, self.t,
-                       self.cubic)
+                       self.cubic, r.chain_projected)
         self.t_moved = self.t.copy()
 
     def relax(self, x, moved, fraction):
@@ -51,7 +51,8 @@ class Smoother:
         nodes on the straight line, boundary nodes along their curve (D36)."""
         r = self.roles
         self.t[:] = self.t_moved + fraction * (self.t - self.t_moved)
-        k.place_on_chains(x, self.curve, self.curve_s, r.chain_ptr, r.chain_nodes, self.t)
+        k.place_on_chains(x, self.curve, self.curve_s, r.chain_ptr, r.chain_nodes,
+                          r.chain_projected, self.t)
         x[r.interior] = moved[r.interior] + fraction * (x[r.interior] - moved[r.interior])
         k.copy_ties(x, r.tie_from, r.tie_to)
 
@@ -73,8 +74,8 @@ class GaussSeidelSmoother(Smoother):
         d = np.zeros(len(x))
         first = 0.0
         for iteration in range(1, self.max_iterations + 1):
-            k.chain_sweep(x, self.curve, self.curve_s, r.chain_ptr, r.chain_nodes, self.sigma,
-                          self.t, d)  # (S2-1), Eq. (34)
+            k.chain_sweep(x, self.curve, self.curve_s, r.chain_ptr, r.chain_nodes,
+                          r.chain_projected, self.sigma, self.t, d)  # (S2-1), Eq. (34)
             k.copy_ties(x, r.tie_from, r.tie_to)
             sweep = k.interior_sweep if x.shape[1] == 2 else k.interior_sweep_nd
             sweep(x, self.reference, r.interior, r.indptr, r.indices, self.weights,
@@ -103,8 +104,8 @@ class DirectSmoother(Smoother):
         limit does not depend on the interior, so a second pass would not move any node)."""
         r = self.roles
         self.boundary_curves(x)
-        k.chain_solve(x, self.curve, self.curve_s, r.chain_ptr, r.chain_nodes, self.sigma,
-                      self.t)  # (S2-1), Eq. (34)
+        k.chain_solve(x, self.curve, self.curve_s, r.chain_ptr, r.chain_nodes,
+                      r.chain_projected, self.sigma, self.t)  # (S2-1), Eq. (34)
         k.copy_ties(x, r.tie_from, r.tie_to)
         offsets = x[self.outer] - self.reference[self.outer]
         x[r.interior] = self.reference[r.interior] + self.lu.solve(self.coupling @ offsets)

@@ -3,7 +3,8 @@
 - interior nodes: simple averaging over the other nodes of their supporting cells, Eq. (35),
   neighbour lists in CSR form;
 - sliding boundary nodes: tangential averaging along their boundary curve, Eq. (34); they are
-  grouped in *chains*, the node sequences of one boundary curve between two corners;
+  grouped in *chains*, the node sequences of one boundary curve between two corners; the
+  free-surface chains measure their spacing along their end-to-end chord (D140);
 - fixed nodes: corners, and wetted structure nodes under no-slip (attached to their shell node,
   decision D30); they keep their (S1) position;
 - ties: duplicated slit nodes (decision D4), which must coincide on both baffle faces;
@@ -29,6 +30,7 @@ class NodeRoles:
     indices: np.ndarray
     chain_ptr: np.ndarray  # chain c is chain_nodes[chain_ptr[c]:chain_ptr[c + 1]], corners at ends
     chain_nodes: np.ndarray
+    chain_projected: np.ndarray  # per chain: spacing measured along its end-to-end chord (D140)
     tie_from: np.ndarray  # representative copy of each duplicated slit node ...
     tie_to: np.ndarray  # ... and its twin
     axis: np.ndarray  # nodes on r = 0
@@ -50,10 +52,13 @@ def node_roles(mesh: FuelMesh, wall_slip: bool) -> NodeRoles:
     their wall normal; the interior is smoothed as in 2D."""
     wetted = [name for name in mesh.tags if name not in ALWAYS_SLIDING]
     sliding = [n for n in ALWAYS_SLIDING if n in mesh.tags] + (wetted if wall_slip else [])
-    chains = []
+    chains, projected = [], []
     if mesh.dim == 2:
         corners = corner_nodes(mesh)
-        chains = [c for name in sliding for c in boundary_chains(mesh, name, corners)]
+        for name in sliding:
+            found = boundary_chains(mesh, name, corners)
+            chains += found
+            projected += [name == "free_surface"] * len(found)
     boundary = np.unique(mesh.facets)
     interior = np.setdiff1d(np.arange(len(mesh.points)), boundary)
     indptr, indices = cell_neighbours(mesh.cells, len(mesh.points))
@@ -66,6 +71,7 @@ def node_roles(mesh: FuelMesh, wall_slip: bool) -> NodeRoles:
         indices=indices,
         chain_ptr=np.cumsum([0] + [len(c) for c in chains]).astype(np.int64),
         chain_nodes=np.concatenate(chains).astype(np.int64) if chains else np.zeros(0, np.int64),
+        chain_projected=np.array(projected, dtype=np.bool_),
         tie_from=tie_from,
         tie_to=tie_to,
         axis=mesh.boundary_nodes("axis") if "axis" in mesh.tags else np.zeros(0, np.int64),
