@@ -20,7 +20,8 @@ BAD_CASES = {
     "unknown_section": ("[fuels]\ndensity = 815.0", "fuels"),
     "hole_wider_than_tank": ("[baffles]\ncount = 1\nhole_diameter = 0.5",
                              "baffles.hole_diameter"),
-    "baffle_above_surface": ("[baffles]\ncount = 1\nheights = [0.95]", "baffles.heights"),
+    "baffle_at_surface": ("[baffles]\ncount = 1\nheights = [0.91]", "baffles.heights"),  # D141
+    "dry_baffle_at_top": ("[baffles]\ncount = 1\nheights = [0.995]", "baffles.heights"),
     "baffle_touches_bottom": ("[baffles]\ncount = 1\nheights = [0.005]", "baffles.heights"),
     "baffles_too_close": ("[baffles]\ncount = 2\nheights = [0.4, 0.405]", "baffles.heights"),
     "heights_count_mismatch": ("[baffles]\ncount = 2\nheights = [0.3]", "baffles.heights"),

@@ -92,7 +92,9 @@ class BaffleItem(Section):
 
 class Baffles(Section):
     """Disc baffles: either `count` (+ `heights` or the spacing rule) with a common hole diameter
-    and thickness, or an explicit `items` list. Zero baffles is allowed."""
+    and thickness, or an explicit `items` list. Zero baffles is allowed. A baffle above the free
+    surface is a dry shell welded to the dry wall, loaded by the boost through its own mass
+    (axisymmetric model, D141); no baffle may lie within t_B + one element of the surface."""
 
     count: int = Field(0, ge=0, le=20, description="number of baffles")
     hole_diameter: Positive = Field(0.2, description="D_B common to all baffles, m")

@@ -88,10 +88,7 @@ def _baffle_positions(case: Case) -> list[Problem]:
             out.append((field(j, "height"), baffle.height,
                         f"baffle at {baffle.height:g} m is too close to the bottom: needs "
                         f"height > t_B + one element = {clear:g} m"))
-        if baffle.height >= fill - clear:
-            out.append((field(j, "height"), baffle.height,
-                        f"baffle at {baffle.height:g} m must be inside the fuel, below the free "
-                        f"surface by more than t_B + one element: height < {fill - clear:g} m"))
+        out += _surface_clearance(case, baffle, field(j, "height"), clear)
     order = sorted(range(len(listed)), key=lambda j: listed[j].height)
     for lo, hi in zip(order, order[1:]):
         gap = listed[hi].height - listed[lo].height
@@ -102,6 +99,28 @@ def _baffle_positions(case: Case) -> list[Problem]:
                         f"{gap:g} m apart; they need more than {need:g} m (half thicknesses + "
                         "one element)"))
     return out
+
+
+def _surface_clearance(case: Case, baffle, name: str, clear: float) -> list[Problem]:
+    """A baffle is wet (below the free surface) or dry (above it, D141), never within
+    t_B + one element of it; a dry one keeps that clearance from the top plate too and is an
+    axisymmetric-model feature."""
+    fill, top, z = case.fuel.fill_height, case.tank.height, baffle.height
+    if abs(z - fill) <= clear:
+        return [(name, z, f"baffle at {z:g} m is within t_B + one element of the free surface "
+                 f"(H_F = {fill:g} m): the minimum clearance is {clear:g} m, so a baffle in "
+                 f"the fuel needs height < {fill - clear:g} m and a dry baffle above it height "
+                 f"> {fill + clear:g} m")]
+    if z < fill:
+        return []
+    if z >= top - clear:
+        return [(name, z, f"dry baffle at {z:g} m is too close to the top plate: needs height "
+                 f"< tank.height - t_B - one element = {top - clear:g} m")]
+    if case.model != "axisymmetric":
+        return [(name, z, f"a baffle above the free surface (H_F = {fill:g} m) is a dry shell, "
+                 f"which only model = 'axisymmetric' has; in model = '{case.model}' baffles "
+                 f"must be below {fill - clear:g} m")]
+    return []
 
 
 def _uniform_spacing(case: Case) -> list[Problem]:

@@ -33,6 +33,17 @@ class TankGeometry:
     fill_height: float
     baffles: tuple[Baffle, ...]  # k = 1 (nearest the free surface) first
 
+    def wet_baffles(self) -> list[tuple[int, Baffle]]:
+        """(k, baffle) of the baffles below the free surface: slits in the fuel mesh, wetted on
+        both faces. The others are dry shells above the surface (D141)."""
+        return [(k, b) for k, b in enumerate(self.baffles, start=1) if b.height < self.fill_height]
+
+    def dry_baffles(self) -> list[tuple[int, Baffle]]:
+        """(k, baffle) of the baffles above the free surface (D141): shells on the dry wall,
+        loaded only by the frame acceleration through their mass."""
+        return [(k, b) for k, b in enumerate(self.baffles, start=1)
+                if b.height > self.fill_height]
+
     @property
     def fuel_volume(self) -> float:
         """Fuel volume pi R^2 H_F (baffles are zero-thickness slits in the fuel mesh)."""

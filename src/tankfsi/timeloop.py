@@ -107,6 +107,22 @@ def check_state(model: Model, t: float) -> None:
                                              f"{np.abs(u).max():.3g} m > D/4 = {limit:.3g} m"))
 
 
+def check_dry_baffles(model: Model, t: float) -> None:
+    """A dry baffle (D141) has no fuel on it: stop if the free surface under it (r at least its
+    hole radius) rises to its lower face, which the model does not handle."""
+    geo = model.case.geometry()
+    if model.space.dim != 2 or not geo.dry_baffles():
+        return
+    x = model.fuel.state.points[model.fuel_mesh.boundary_nodes("free_surface")]
+    for k, b in geo.dry_baffles():
+        under = x[x[:, 0] >= b.hole_radius, 1]
+        if len(under) and under.max() >= b.height - 0.5 * b.thickness:
+            raise RunDiverged(f"the run stopped at t = {t:.6g} s: the free surface rose to "
+                              f"z = {under.max():.4g} m, the lower face of dry baffle {k} at "
+                              f"{b.height:g} m; fuel reaching a baffle above the surface is "
+                              "not modelled (D141): lower fuel.fill_height or raise the baffle")
+
+
 def run_steps(model: Model, end_time: float, stops: list[float],
               on_step: Callable[[StepInfo], None], should_stop: Callable[[], bool] = lambda: False
               ) -> None:
@@ -127,4 +143,5 @@ def run_steps(model: Model, end_time: float, stops: list[float],
         except (ConvergenceError, FloatingPointError, np.linalg.LinAlgError) as err:
             raise RunDiverged(divergence_message(model, t + dt, str(err))) from None
         check_state(model, info.t)
+        check_dry_baffles(model, info.t)
         on_step(info)

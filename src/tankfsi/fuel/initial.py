@@ -24,7 +24,7 @@ def perturbed_points(mesh: FuelMesh, geo: TankGeometry, amplitude: float, n: int
     """Node positions with the free surface raised by eta(r); the fuel column between the top
     baffle (or the bottom) and the surface is stretched linearly, baffles stay put."""
     points, up = mesh.points.copy(), mesh.space.vertical
-    floor = max([0.0] + [b.height for b in geo.baffles])
+    floor = max([0.0] + [b.height for _, b in geo.wet_baffles()])
     z = points[:, up]
     r = np.linalg.norm(np.delete(points, up, axis=1), axis=1)  # distance from the tank axis
     above = z > floor

@@ -109,7 +109,7 @@ def _assemble(geo, r_segs, z_segs, points, cells, lines) -> FuelMesh:
         add(lines["h", i, 0], BOTTOM)
         add(lines["h", i, nz], FREE_SURFACE)
     tags = dict(BASE_TAGS)
-    for k, baffle in enumerate(geo.baffles, start=1):
+    for k, baffle in geo.wet_baffles():  # dry baffles (D141) are shells only
         j = zs.index(baffle.height)
         slit = np.vstack([lines["h", i, j] for i in range(nr) if rs[i] >= baffle.hole_radius])
         upper_copy, points, cells = _open_slit(points, cells, slit, baffle.height)
@@ -185,14 +185,12 @@ def shell_mesh(geo: TankGeometry, fuel: FuelMesh, dry_element_size: float,
     R, H, HF = geo.radius, geo.height, geo.fill_height
     bottom = _sorted_coords(fuel, ["bottom"], axis=0)
     wet_wall = _sorted_coords(fuel, ["wall"], axis=1)
-    n_dry = max(1, math.ceil((H - HF) / dry_element_size - 1e-9))
-    dry_wall = np.column_stack([np.full(n_dry, R), np.linspace(HF, H, n_dry + 1)[1:]])
+    dry_wall = _dry_wall(geo, dry_element_size)
     n_top = max(1, math.ceil(R / dry_element_size - 1e-9))
     top = np.column_stack([np.linspace(R, 0.0, n_top + 1)[1:], np.full(n_top, H)])
     chains = {"bottom": bottom, "wall": np.vstack([wet_wall, dry_wall]),
               "top": np.vstack([[R, H], top])}
-    for k in range(1, len(geo.baffles) + 1):
-        chains[f"baffle{k}"] = _sorted_coords(fuel, [f"baffle{k}_lower"], axis=0)
+    chains |= _baffle_chains(geo, fuel, dry_element_size)
 
     points, index = _unique_points(np.vstack(list(chains.values())))
     elements, part, thick = [], [], []
@@ -207,12 +205,34 @@ def shell_mesh(geo: TankGeometry, fuel: FuelMesh, dry_element_size: float,
     supports = {"bottom_edge": np.array([index[(R, 0.0)]]),
                 "top_edge": np.array([index[(R, H)]]),
                 "axis": np.array([index[(0.0, 0.0)], index[(0.0, H)]])}
-    wet_names = ["bottom", "wall"] + [f"baffle{k}_{f}" for k in range(1, len(geo.baffles) + 1)
+    wet_names = ["bottom", "wall"] + [f"baffle{k}_{f}" for k, _ in geo.wet_baffles()
                                       for f in ("upper", "lower")]
     fuel_ids = np.unique(np.concatenate([fuel.boundary_nodes(n) for n in wet_names]))
     shell_ids = np.array([index[tuple(fuel.points[i])] for i in fuel_ids])
     return ShellMesh(points, np.array(elements), np.array(part), np.array(thick), parts,
                      supports, fuel_ids, shell_ids)
+
+
+def _dry_wall(geo: TankGeometry, size: float) -> np.ndarray:
+    """Wall nodes above the fuel, (r, z) rows from just above H_F to H: uniform of about
+    `size` between H_F, the dry baffles' heights (D141, where they are welded) and H."""
+    breaks = sorted({geo.fill_height, geo.height, *(b.height for _, b in geo.dry_baffles())})
+    z = [np.linspace(lo, hi, max(1, math.ceil((hi - lo) / size - 1e-9)) + 1)[1:]
+         for lo, hi in zip(breaks[:-1], breaks[1:])]
+    z = np.concatenate(z)
+    return np.column_stack([np.full(len(z), geo.radius), z])
+
+
+def _baffle_chains(geo: TankGeometry, fuel: FuelMesh, size: float) -> dict[str, np.ndarray]:
+    """Meridian nodes of every baffle from the hole edge to the wall: a wet baffle's are the
+    nodes of its fuel slit; a dry baffle's (D141) are uniform of about `size`."""
+    chains = {f"baffle{k}": _sorted_coords(fuel, [f"baffle{k}_lower"], axis=0)
+              for k, _ in geo.wet_baffles()}
+    for k, b in geo.dry_baffles():
+        n = max(1, math.ceil((geo.radius - b.hole_radius) / size - 1e-9))
+        r = np.linspace(b.hole_radius, geo.radius, n + 1)
+        chains[f"baffle{k}"] = np.column_stack([r, np.full(n + 1, b.height)])
+    return dict(sorted(chains.items(), key=lambda kv: int(kv[0][6:])))
 
 
 def _sorted_coords(fuel: FuelMesh, names: list[str], axis: int) -> np.ndarray:

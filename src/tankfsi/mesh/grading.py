@@ -82,8 +82,9 @@ def fuel_axes(geo, element_size: float, edge_grading: float
     towards baffle edges, baffles, bottom and wall. The mesh has sum(r cells) x sum(z cells)
     quads, which `tankfsi.sweeps` uses to rank cases by cost without meshing them."""
     h, h_min = element_size, element_size * edge_grading
-    r_breaks = sorted({0.0, geo.radius, *(b.hole_radius for b in geo.baffles)})
-    z_breaks = sorted({0.0, geo.fill_height, *(b.height for b in geo.baffles)})
+    wet = [b for _, b in geo.wet_baffles()]  # dry baffles (D141) are no part of the fuel
+    r_breaks = sorted({0.0, geo.radius, *(b.hole_radius for b in wet)})
+    z_breaks = sorted({0.0, geo.fill_height, *(b.height for b in wet)})
     r_special = set(r_breaks) - {0.0}
     z_special = set(z_breaks) - {geo.fill_height}
     return (graded_segments(r_breaks, r_special, h, h_min),

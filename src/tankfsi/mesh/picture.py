@@ -44,6 +44,8 @@ def write_mesh_picture(fuel: FuelMesh, shell: ShellMesh, path: Path, title: str 
     axes[0].set_ylabel("z (m)")
     _draw(axes[1], fuel, shell, mirror=False)
     baffle_parts = [n for n in shell.parts if n.startswith("baffle")]
+    wet = [n for n in baffle_parts if f"{n}_lower" in fuel.tags]  # a wet baffle if any (D141)
+    baffle_parts = wet + [n for n in baffle_parts if n not in wet]
     if baffle_parts:
         nodes = shell.part_nodes(baffle_parts[0])
         r_edge, z_edge = shell.points[nodes[0]]
