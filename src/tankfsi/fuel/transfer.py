@@ -1,0 +1,105 @@
+"""The fuel's velocity on a new mesh of the same domain (remeshing, D142, issue 13).
+
+- `interpolate_nodal`: nodes the new mesh keeps (every boundary node) take their own values;
+  the other nodes the Q1 (bilinear) interpolant of the old mesh at their position, which is
+  exact for fields linear in (r, z) and keeps the discrete divergence of a smooth
+  divergence-free field at the old mesh's interpolation error;
+- `project_divergence_free`: one projection of the transferred field with the pressure
+  operator of Eq. (A9) on the new mesh, H phi = -G^T v (phi = 0 where the pressure is
+  prescribed, the free surface), v + F^-1 G phi, then the wall constraints; the same splitting
+  the C-fractional step makes every step (Eqs. (30)-(31)), so the field is divergence free
+  to that splitting's error.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .boundary import facet_quadrature
+from .elements import cell_geometry
+from .operators import F_lumped, H_element_matrices, momentum_terms, pressure_terms
+from .pressure import PressureSolver
+from .sparsity import NodalPattern
+
+CORNERS = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+INSIDE_TOLERANCE = 1e-8  # reference co-ordinates beyond +-1 still taken as inside (round-off)
+
+
+def interpolate_nodal(old_points, old_cells, values, new_points, kept) -> np.ndarray:
+    """Nodal `values` (n_old, ...) of the old quad mesh at the new nodes; `kept[i]` is the old
+    node that new node i is (-1: a new node, interpolated in the old cell that holds it)."""
+    out = np.empty((len(new_points),) + values.shape[1:])
+    own = kept >= 0
+    out[own] = values[kept[own]]
+    todo = np.flatnonzero(~own)
+    if len(todo):
+        cell, xi = locate(old_points, old_cells, new_points[todo])
+        out[todo] = np.einsum("ka,ka...->k...", bilinear(xi), values[old_cells[cell]])
+    return out
+
+
+def bilinear(xi: np.ndarray) -> np.ndarray:
+    """(k, 4) Q1 shape functions at reference points xi (k, 2)."""
+    return 0.25 * (1 + xi[:, None, 0] * CORNERS[:, 0]) * (1 + xi[:, None, 1] * CORNERS[:, 1])
+
+
+def locate(points, cells, targets, candidates: int = 12) -> tuple[np.ndarray, np.ndarray]:
+    """The cell holding each target point and the point's reference co-ordinates in it: the
+    nearest cells by centroid, each inverted by Newton; the best fit where none holds it to
+    INSIDE_TOLERANCE is refused."""
+    tree = cKDTree(points[cells].mean(axis=1))
+    _, near = tree.query(targets, k=min(candidates, len(cells)))
+    near = near.reshape(len(targets), -1)
+    best = np.full(len(targets), np.inf)
+    cell = np.zeros(len(targets), dtype=np.int64)
+    xi = np.zeros((len(targets), 2))
+    for j in range(near.shape[1]):
+        guess = inverse_bilinear(points[cells[near[:, j]]], targets)
+        miss = np.nan_to_num(np.abs(guess).max(axis=1) - 1.0, nan=np.inf)
+        better = miss < best
+        best[better], cell[better], xi[better] = miss[better], near[better, j], guess[better]
+    if (best > INSIDE_TOLERANCE).any():
+        worst = int(np.argmax(best))
+        raise ValueError(f"point {targets[worst]} lies in no cell of the old mesh")
+    return cell, np.clip(xi, -1.0, 1.0)
+
+
+def inverse_bilinear(X: np.ndarray, target: np.ndarray, iterations: int = 12) -> np.ndarray:
+    """Reference co-ordinates (k, 2) of target points (k, 2) in quads X (k, 4, 2), Newton."""
+    xi = np.zeros((len(target), 2))
+    with np.errstate(all="ignore"):
+        for _ in range(iterations):
+            N = bilinear(xi)
+            dxi = 0.25 * CORNERS[:, 0] * (1 + xi[:, None, 1] * CORNERS[:, 1])
+            deta = 0.25 * CORNERS[:, 1] * (1 + xi[:, None, 0] * CORNERS[:, 0])
+            residual = target - np.einsum("ka,kad->kd", N, X)
+            J = np.stack([np.einsum("ka,kad->kd", dxi, X), np.einsum("ka,kad->kd", deta, X)],
+                         axis=2)
+            xi += np.linalg.solve(J, residual[..., None])[..., 0]
+    return xi
+
+
+def project_divergence_free(solver, v: np.ndarray, t: float) -> np.ndarray:
+    """One projection of v on the solver's current mesh (module docstring)."""
+    mesh, x = solver.mesh, solver.state.points
+    geom = cell_geometry(x, mesh.cells, mesh.space)
+    zero, g0 = np.zeros_like(v), np.zeros_like(geom.points)
+    divergence = pressure_terms(mesh.cells, geom, v, v, zero, g0).GT_v
+    laplace = PressureSolver(NodalPattern.of_cells(mesh.cells, len(x)),
+                             solver.pboundary.dirichlet)
+    laplace.assemble(H_element_matrices(geom, 1.0))
+    phi, _ = laplace.solve(-divergence, np.zeros(len(x)))
+    gradient = momentum_terms(mesh.cells, geom, zero, zero, zero, phi, g0, 0.0, 1.0).G_p
+    out = v + gradient / F_lumped(mesh.cells, geom, len(x))[:, None]
+    normals = facet_quadrature(x, mesh.facets, mesh.space).normal
+    solver.constraints.apply(out, solver.wall.velocity(t), normals)
+    return out
+
+
+def discrete_divergence(solver, v: np.ndarray) -> np.ndarray:
+    """G^T v = int Psi div v dV per node on the solver's current mesh (m^3/s)."""
+    mesh, x = solver.mesh, solver.state.points
+    geom = cell_geometry(x, mesh.cells, mesh.space)
+    zero = np.zeros_like(v)
+    return pressure_terms(mesh.cells, geom, v, v, zero, np.zeros_like(geom.points)).GT_v
