@@ -65,9 +65,10 @@ def chain_sweep(x, curve, curve_s, chain_ptr, chain_nodes, projected, sigma, t, 
 
     The tangential co-ordinate of a node is its spacing parameter t along the curve through
     the chain's positions after (S1) (`curve`: points, tangents and spacing parameters,
-    `curve_s`: cumulative chord lengths; `chain_curves`); t moves to the average of its two chain neighbours (offsets from the reference
-    parameters `sigma`), and the normal position follows from the curve: the node is placed on
-    it at the new t. End nodes (corners) keep t = 0 and t = 1.
+    `curve_s`: cumulative chord lengths; `chain_curves`); t moves to the average of its two
+    chain neighbours (offsets from the reference parameters `sigma`), and the normal position
+    follows from the curve: the node is placed on it at the new t. End nodes (corners) keep
+    t = 0 and t = 1.
     """
     for ch in range(chain_ptr.shape[0] - 1):
         lo, hi = chain_ptr[ch], chain_ptr[ch + 1]

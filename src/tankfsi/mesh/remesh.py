@@ -8,8 +8,8 @@ cells tile the same polygon (the fuel volume is the same to round-off). gmsh mes
 interior: the outer boundary (bottom, wall, free surface, axis) is one curve loop of straight
 two-node lines, each baffle slit an embedded chain of two-node lines; Frontal-Delaunay
 triangles with Blossom recombination into quads (all quads on the paper meshes; gmsh's
-quad-frontal algorithm left triangles), node sizes from the boundary spacing. The slit nodes are then
-split again (the upper copy for the cells above the baffle's current mid-surface).
+quad-frontal algorithm left triangles), node sizes from the boundary spacing. The slit nodes
+are then split again (the upper copy for the cells above the baffle's current mid-surface).
 """
 
 from __future__ import annotations
