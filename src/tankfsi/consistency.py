@@ -127,10 +127,7 @@ def _baffle_positions(case: Case) -> list[Problem]:
                         f"baffle at {baffle.height:g} m is too close to {where}: needs "
                         f"height > {'' if base == 0 else f'{base:g} m + '}t_B + one element = "
                         f"{base + clear:g} m"))
-        if baffle.height >= fill - clear:
-            out.append((field(j, "height"), baffle.height,
-                        f"baffle at {baffle.height:g} m must be inside the fuel, below the free "
-                        f"surface by more than t_B + one element: height < {fill - clear:g} m"))
+        out += _surface_clearance(case, baffle, field(j, "height"), clear)
     order = sorted(range(len(listed)), key=lambda j: listed[j].height)
     for lo, hi in zip(order, order[1:]):
         gap = listed[hi].height - listed[lo].height
@@ -141,6 +138,31 @@ def _baffle_positions(case: Case) -> list[Problem]:
                         f"{gap:g} m apart; they need more than {need:g} m (half thicknesses + "
                         "one element)"))
     return out
+
+
+def _surface_clearance(case: Case, baffle, name: str, clear: float) -> list[Problem]:
+    """A baffle is wet (below the free surface) or dry (above it, D141), never within
+    t_B + one element of it; a dry one keeps that clearance from the top plate too and is an
+    axisymmetric-model feature."""
+    fill, z = case.fuel.fill_height, baffle.height
+    top = case.tank.height - (case.tank.head("top").depth if not _heads(case) else 0.0)
+    if abs(z - fill) <= clear:
+        return [(name, z, f"baffle at {z:g} m is within t_B + one element of the free surface "
+                 f"(H_F = {fill:g} m): the minimum clearance is {clear:g} m, so a baffle in "
+                 f"the fuel needs height < {fill - clear:g} m and a dry baffle above it height "
+                 f"> {fill + clear:g} m")]
+    if z < fill:
+        return []
+    if z >= top - clear:
+        end = ("tank.height" if top == case.tank.height
+               else "the top head's junction with the wall")
+        return [(name, z, f"dry baffle at {z:g} m is too close to the top: needs height "
+                 f"< {end} - t_B - one element = {top - clear:g} m")]
+    if case.model != "axisymmetric":
+        return [(name, z, f"a baffle above the free surface (H_F = {fill:g} m) is a dry shell, "
+                 f"which only model = 'axisymmetric' has; in model = '{case.model}' baffles "
+                 f"must be below {fill - clear:g} m")]
+    return []
 
 
 def _uniform_spacing(case: Case) -> list[Problem]:

@@ -88,14 +88,16 @@ def fuel_axes(geo, element_size: float, edge_grading: float
     r_special = set(r_breaks) - {0.0}
     if not geo.bottom.flat:  # the O-grid's block split (D124), not a refinement target
         r_breaks = sorted({*r_breaks, dome_split(geo, element_size)})
-    z_breaks = sorted({geo.bottom_junction, geo.fill_height, *(b.height for b in geo.baffles)})
+    wet = [b for _, b in geo.wet_baffles()]  # dry baffles (D141) are no part of the fuel
+    z_breaks = sorted({geo.bottom_junction, geo.fill_height, *(b.height for b in wet)})
     z_special = set(z_breaks) - {geo.fill_height}
     return (graded_segments(r_breaks, r_special, h, h_min),
             graded_segments(z_breaks, z_special, h, h_min))
 
 
 def _radial_breaks(geo) -> list[float]:
-    return sorted({0.0, geo.radius, *(b.hole_radius for b in geo.baffles)})
+    """0, R and the hole radii of the wet baffles (dry baffles, D141, are no part of the fuel)."""
+    return sorted({0.0, geo.radius, *(b.hole_radius for _, b in geo.wet_baffles())})
 
 
 def dome_split(geo, element_size: float) -> float:
