@@ -50,6 +50,7 @@ import json
 import math
 import os
 import platform
+import signal
 import sys
 import time
 from dataclasses import asdict, dataclass
@@ -362,7 +363,11 @@ def coupled_replay(case, end_time: float) -> dict:
 WALL_PARTS = ("bottom", "wall", "baffle1_lower", "baffle1_upper")
 
 
-def record_coupled(case, end_time: float) -> dict:
+class _StopRequested(Exception):
+    """SIGUSR1 arrived during `record_coupled`."""
+
+
+def record_coupled(case, end_time: float, progress: int = 0) -> dict:
     """The coupled run of `case` to end_time, recording at every time level the displacement of
     the fuel's wall nodes (bottom, wall, both faces of baffle 1; the fuel wall nodes follow the
     shells, D30), the energy loss W_g - (K_F + K_S + U_S) (tankfsi.energy) and the bottom-centre
@@ -373,7 +378,7 @@ def record_coupled(case, end_time: float) -> dict:
     from tankfsi.metrics import response_metrics
     from tankfsi.model import build_model
     from tankfsi.probes import TankProbes
-    from tankfsi.timeloop import run_steps
+    from tankfsi.timeloop import RunDiverged, run_steps
 
     model = build_model(case)
     g, mesh = model.body_force, model.fuel_mesh
@@ -393,21 +398,58 @@ def record_coupled(case, end_time: float) -> dict:
         centre.append(down[probes.bottom_centre])
         tip.append(down[edge] if edge is not None else 0.0)
         balance.update(model, g(model.fuel.state.t))
+        if progress and len(times) % progress == 0:
+            print(f"  t = {1e3 * times[-1]:.2f} ms, {len(times) - 1} steps, "
+                  f"bottom centre {1e3 * centre[-1]:.3f} mm, W_g {balance.work:.3f} J, "
+                  f"{step_limits(model)}, {time.perf_counter() - start:.0f} s", flush=True)
+
+    # SIGUSR1 ends the run after the current step (a long run cut to the time available);
+    # a run that diverges (the contact-line fold, validation.md) ends where it stopped
+    stop = {"requested": False, "reason": None}
+    signal.signal(signal.SIGUSR1, lambda *_: stop.update(requested=True))
+
+    def sample_or_stop(info):
+        sample(info)
+        if stop["requested"]:
+            raise _StopRequested
 
     start = time.perf_counter()
     sample()
-    run_steps(model, end_time, [], sample)
+    try:
+        run_steps(model, end_time, [], sample_or_stop)
+    except _StopRequested:
+        stop["reason"] = f"stopped on request at t = {times[-1]:.5f} s"
+    except RunDiverged as exc:
+        stop["reason"] = f"diverged after t = {times[-1]:.5f} s: {exc}"
     wall_s = time.perf_counter() - start
     loss = np.array([r["work"] - r["kinetic_fuel"] - r["kinetic_structure"] - r["strain"]
                      for r in balance.history])
     work = np.array([r["work"] for r in balance.history])
+    # the work of the walls and of the body force on the fuel, W = W_g - K_S - U_S = loss + K_F
+    # (the structure's energy equation; D78's W, benchmark 2's measure of the damping)
+    fuel_work = loss + np.array([r["kinetic_fuel"] for r in balance.history])
     t = np.array(times)
     bottom = response_metrics(t, np.array(centre))
     return {"t": t, "reference": x0, "displacement": {k: np.array(v) for k, v in disp.items()},
             "bottom_centre": np.array(centre), "baffle_edge": np.array(tip), "loss": loss,
-            "work": work, "viscous": np.array([r["dissipation"] for r in balance.history]),
+            "work": work, "fuel_work": fuel_work, "viscous": np.array([r["dissipation"] for r in balance.history]),
             "log_decrement": bottom.log_decrement, "frequency": bottom.frequency,
-            "peak": bottom.peak, "wall_s": wall_s, "steps": len(t) - 1}
+            "peak": bottom.peak, "wall_s": wall_s, "steps": len(t) - 1,
+            "stopped": stop["reason"]}
+
+
+def step_limits(model) -> str:
+    """Where the adaptive step's limits sit: the shortest node distance of a cell (D91) and
+    the largest fuel speed, with their (r, z) in mm."""
+    x, v = model.fuel.state.points, model.fuel.state.v
+    c = x[model.fuel_mesh.cells]
+    pairs = [(0, 1), (1, 2), (2, 3), (3, 0), (0, 2), (1, 3)]
+    d = np.stack([np.linalg.norm(c[:, a] - c[:, b], axis=1) for a, b in pairs], axis=1).min(1)
+    i, speed = int(np.argmin(d)), np.linalg.norm(v, axis=1)
+    j = int(np.argmax(speed))
+    at = lambda y: f"({1e3 * y[0]:.1f}, {1e3 * y[1]:.1f})"
+    return (f"h_min {1e3 * d[i]:.3f} mm at {at(c[i].mean(0))}, "
+            f"|v|max {speed[j]:.2f} m/s at {at(x[j])}")
 
 
 def save_record(rec: dict, path: str, meta: dict) -> None:
@@ -468,7 +510,7 @@ class SplineWall:
 
 
 def prescribed_replay(case, record: dict, parts, dt: float, end_time: float,
-                      report_every: float = 0.01) -> dict:
+                      report_every: float = 0.01, static: bool = False) -> dict:
     """Benchmark 2 in our code: the fuel alone (mesh of `case`, ALE as in the coupled runs,
     the case's body force) driven by the recorded wall motions of `parts` (SplineWall), fixed
     time step dt, from rest; absorbed energy E(t) = int (P_walls + P_body) dt - K_F (the work of
@@ -480,7 +522,7 @@ def prescribed_replay(case, record: dict, parts, dt: float, end_time: float,
     from tankfsi.mesh import tank_meshes
 
     mesh = initial_mesh(case, tank_meshes(case)[0])
-    fuel = solver_for_case(case, mesh, motion_for_case(case, mesh),
+    fuel = solver_for_case(case, mesh, StaticMesh() if static else motion_for_case(case, mesh),
                            wall=SplineWall(mesh, record, parts))
     g = lambda t: mesh.space.body_force(case.load, t)
     members = {k: mesh.boundary_nodes(k) for k in WALL_PARTS if k in mesh.tags}
@@ -489,19 +531,25 @@ def prescribed_replay(case, record: dict, parts, dt: float, end_time: float,
     history, steps = [(0.0, 0.0, 0.0)], int(round(end_time / dt))
     every = max(1, int(round(report_every / dt)))
     start = time.perf_counter()
+    events = lambda: getattr(fuel.motion, "smoothing_events", 0)
+    at_events = dict.fromkeys(BUDGET_TERMS, 0.0)  # the share of the smoothing-event steps
     for n in range(steps):
+        before = events()
         power, parts_e = budget_step(fuel, dt)
         p_body = fuel_body_power(fuel, g(fuel.state.t))
         work += dt * float(power.sum()) + 0.5 * dt * (p_body + p_body_last)
         p_body_last = p_body
         for key, value in parts_e.items():
             budget[key] += value
+            if events() > before:
+                at_events[key] += value
         for key, nodes in members.items():
             budget[f"work_{key}"] += dt * float(power[nodes].sum())
         if (n + 1) % every == 0 or n + 1 == steps:
             k = fuel_kinetic_energy(fuel)
             history.append((fuel.state.t, work - k, k))
     return {"absorbed": history[-1][1], "history": history, "budget": budget,
+            "budget_at_smoothing_events": at_events, "smoothing_events": events(),
             "cells": len(mesh.cells), "steps": steps, "wall_s": time.perf_counter() - start}
 
 
@@ -513,22 +561,26 @@ def cmd_record(args) -> dict:
     case = case.model_copy(update={
         "baffles": case.baffles.model_copy(update={"thickness": args.thickness}),
         "numerics": case.numerics.model_copy(update=update)})
-    rec = record_coupled(case, args.end_time)
+    rec = record_coupled(case, args.end_time, args.progress)
     peak_work = float(rec["work"].max())
     out = {"case": args.case, "h": case.numerics.element_size, "thickness": args.thickness,
-           "end_time": args.end_time, "steps": rec["steps"], "coupled_loss": float(rec["loss"][-1]),
+           "end_time": float(rec["t"][-1]), "stopped": rec["stopped"], "steps": rec["steps"],
+           "coupled_loss": float(rec["loss"][-1]),
+           "fuel_work": float(rec["fuel_work"][-1]),
            "peak_work": peak_work, "loss_over_peak_work": float(rec["loss"][-1]) / peak_work,
            "viscous": float(rec["viscous"][-1]), "log_decrement": rec["log_decrement"],
            "frequency": rec["frequency"], "peak_displacement": rec["peak"],
            "max_baffle_edge_displacement": float(np.abs(rec["baffle_edge"]).max()),
            "loss_by_10ms": [float(np.interp(t, rec["t"], rec["loss"]))
-                            for t in np.arange(0.01, args.end_time + 1e-9, 0.01)],
+                            for t in np.arange(0.01, rec["t"][-1] + 1e-9, 0.01)],
+           "fuel_work_by_10ms": [float(np.interp(t, rec["t"], rec["fuel_work"]))
+                                 for t in np.arange(0.01, rec["t"][-1] + 1e-9, 0.01)],
            "wall_s": rec["wall_s"], "machine": machine()}
     if args.output:
         save_record(rec, args.output, out)
     print(f"coupled h={out['h']}: loss {out['coupled_loss']:.4f} J "
           f"({100 * out['loss_over_peak_work']:.1f}% of peak work {peak_work:.2f} J), "
-          f"log decrement {out['log_decrement']:.4f}, {out['steps']} steps, "
+          f"W {out['fuel_work']:.4f} J, log decrement {out['log_decrement']:.4f}, {out['steps']} steps, "
           f"{out['wall_s']:.0f} s", flush=True)
     return out
 
@@ -538,7 +590,11 @@ def cmd_prescribed(args) -> dict:
 
     record = load_record(args.record, args.scale)
     case = load_case(args.case)
+    if args.no_body_force:  # the set-up of the independent code (D77)
+        case = case.model_copy(update={"load": case.load.model_copy(
+            update={"acceleration": 0.0})})
     out = {"record": record["meta"], "scale": args.scale, "dt": args.dt,
+           "body_force": not args.no_body_force,
            "end_time": args.end_time,
            "machine": machine(), "runs": []}
     for h in (float(x) for x in args.meshes.split(",")):
@@ -547,17 +603,23 @@ def cmd_prescribed(args) -> dict:
         for baffle in args.baffle.split(","):
             parts = ["bottom"] + ([] if args.rigid_wall else ["wall"]) + (
                 ["baffle1_lower", "baffle1_upper"] if baffle == "moving" else [])
-            r = prescribed_replay(case_h, record, parts, args.dt, args.end_time)
+            r = prescribed_replay(case_h, record, parts, args.dt, args.end_time,
+                                  static=args.static)
             row = {"h": h, "grading": args.grading, "baffle": baffle,
                    "wall_moves": not args.rigid_wall,
+                   "mesh_motion": "static (transpiration)" if args.static else "ALE",
                    "cells": r["cells"], "absorbed": r["absorbed"],
                    "absorbed_by_10ms": [e for _, e, _ in r["history"][1:]],
                    "kinetic_by_10ms": [k for _, _, k in r["history"][1:]],
-                   "kinetic_end": r["history"][-1][2], "budget": r["budget"],
+                   "kinetic_end": r["history"][-1][2],
+                   "work_end": r["history"][-1][1] + r["history"][-1][2], "budget": r["budget"],
+                   "budget_at_smoothing_events": r["budget_at_smoothing_events"],
+                   "smoothing_events": r["smoothing_events"],
                    "wall_s": r["wall_s"]}
             out["runs"].append(row)
             print(f"tankfsi prescribed h={h} baffle={baffle} cells={r['cells']}: absorbed "
                   f"{r['absorbed']:.4f} J, K_end {row['kinetic_end']:.4f} J, "
+                  f"W {row['work_end']:.4f} J, "
                   f"{r['wall_s']:.0f} s", flush=True)
     return out
 
@@ -645,6 +707,7 @@ def main(argv=None) -> None:
     rc.add_argument("--h", type=float, default=None, help="element size, m (default: the case's)")
     rc.add_argument("--end-time", type=float, default=0.06)
     rc.add_argument("-o", "--output", default=None, help="record file (.npz)")
+    rc.add_argument("--progress", type=int, default=0, help="print the time every N steps")
     pr = sub.add_parser("prescribed", help="benchmark 2: the fuel alone driven by a record")
     pr.add_argument("record", help="record file of the `record` command (.npz)")
     pr.add_argument("--case", default="cases/paper/one_baffle.toml")
@@ -656,6 +719,10 @@ def main(argv=None) -> None:
     pr.add_argument("--dt", type=float, default=5e-5, help="fixed time step, s")
     pr.add_argument("--end-time", type=float, default=0.06)
     pr.add_argument("--scale", type=float, default=1.0, help="factor on the recorded motion")
+    pr.add_argument("--no-body-force", action="store_true",
+                    help="no frame acceleration on the fuel (the independent code's set-up)")
+    pr.add_argument("--static", action="store_true",
+                    help="static mesh: the wall motion as a transpiration velocity")
     args = ap.parse_args(argv)
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     print(f"# {' '.join(sys.argv)}; {machine()}", flush=True)

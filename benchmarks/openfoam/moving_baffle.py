@@ -24,7 +24,10 @@ times 360 / wedge angle:
 
     python benchmarks/openfoam/moving_baffle.py REC.npz --h 0.01 --baffle moving -o DIR
 
---baffle rigid holds the baffle still (bottom and wall move), --baffle none removes it,
+--baffle rigid holds the baffle still (bottom and wall move); --baffle moving-thick and
+rigid-thick use the paper's 3 mm plate (the cells of the plate removed, as benchmark 1's
+'thick'; moving: every point of its faces displaced as the recorded baffle at its radius, the
+power from each face's area vector); --baffle none removes it,
 --rigid-wall holds the cylindrical wall still. Runs serially under `nice`; the last printed
 line is a JSON object with the absorbed energy.
 """
@@ -189,7 +192,7 @@ def face_centres_areas(case: Path, patch: str) -> tuple[np.ndarray, np.ndarray]:
 def part_for_patch(patch: str) -> str:
     """The recorded wall part that drives the patch (the top follows the wall at z = H_F)."""
     return {"bottom": "bottom", "baffle_lower": "baffle1_lower", "baffle_upper": "baffle1_upper",
-            "wall": "wall", "top": "wall"}[patch]
+            "baffle": "baffle1_lower", "wall": "wall", "top": "wall"}[patch]
 
 
 def interpolation_matrix(s: np.ndarray, s_rec: np.ndarray) -> np.ndarray:
@@ -248,12 +251,14 @@ def write_case(case: Path, record: dict, h, grading, baffle, rigid_wall, dt, end
     """The case folder; returns (cells, the wall patches with a prescribed motion)."""
     for d in ("system", "constant", "0"):
         (case / d).mkdir(parents=True, exist_ok=True)
-    bmd, cells = block_mesh_dict(h, grading, "none" if baffle == "none" else "thin",
-                                 split_baffle=True)
+    thick = baffle in ("rigid-thick", "moving-thick")
+    kind = "none" if baffle == "none" else "thick" if thick else "thin"
+    bmd, cells = block_mesh_dict(h, grading, kind, split_baffle=True)
     (case / "system" / "blockMeshDict").write_text(bmd)
-    walls = ("bottom", "wall") + (BAFFLE_FACES if baffle != "none" else ())
+    walls = ("bottom", "wall") + (() if baffle == "none" else ("baffle",) if thick
+                                  else BAFFLE_FACES)
     powered = ("bottom",) + (() if rigid_wall else ("wall",)) + (
-        BAFFLE_FACES if baffle == "moving" else ())
+        BAFFLE_FACES if baffle == "moving" else ("baffle",) if baffle == "moving-thick" else ())
     (case / "system" / "controlDict").write_text(control_dict(dt, end, powered))
     schemes = FV_SCHEMES if convection == "linearUpwind" else FV_SCHEMES.replace(
         "Gauss linearUpwind grad(U)", "Gauss linear")
@@ -291,6 +296,32 @@ def wall_power(case: Path, record: dict, patch: str) -> tuple[np.ndarray, np.nda
     return out[:, 0], out[:, 1] * 360.0 / WEDGE_DEG
 
 
+def thick_plate_power(case: Path, record: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(t, P(t)) of the 3 mm plate moving with the recorded mid-surface motion (one patch
+    'baffle': both faces and the edge face, every point displaced as the recorded baffle at
+    its radius): P = -rho sum_f p_f (A n)_f . v_f with the outward area vector of each face
+    (OpenFOAM's boundary faces point out of the fuel), faces matched to the pressure samples
+    by the nearest displaced face centre; times 360/wedge angle."""
+    from scipy.spatial import cKDTree
+
+    pts, faces = patch_faces(case, "baffle")
+    quads = pts[np.array(faces)]
+    area = 0.5 * np.cross(quads[:, 2] - quads[:, 0], quads[:, 3] - quads[:, 1])
+    centre = quads.mean(axis=1)
+    displacement, velocity = patch_motion(record, "baffle", centre)
+    radial = centre[:, :2] / np.hypot(centre[:, 0], centre[:, 1])[:, None]
+    to_3d = lambda u: np.column_stack([u[:, 0:1] * radial, u[:, 1]])
+    rows = []
+    for folder in (case / "postProcessing" / "pressure_baffle" / "surface").iterdir():
+        data = np.loadtxt(next(folder.glob("*.raw")), comments="#", ndmin=2)
+        t = float(folder.name)
+        _, k = cKDTree(data[:, :3]).query(centre + to_3d(displacement(t)))
+        v_n = (to_3d(velocity(t)) * area).sum(axis=1)
+        rows.append((t, -RHO * float((data[k, 3] * v_n).sum())))
+    out = np.array(sorted(rows))
+    return out[:, 0], out[:, 1] * 360.0 / WEDGE_DEG
+
+
 def cumulative(t: np.ndarray, f: np.ndarray) -> np.ndarray:
     """int_0^t f dt by the trapezoidal rule, f(0) = 0 (from rest)."""
     tt, ff = np.r_[0.0, t], np.r_[0.0, f]
@@ -315,7 +346,8 @@ def post(case: Path, record: dict, powered, report_every: float) -> dict:
     t, kin = K[:, 0], 0.5 * RHO * scale * K[:, 1]
     work = {}
     for name in powered:
-        tp, power = wall_power(case, record, name)
+        tp, power = (thick_plate_power(case, record) if name == "baffle"
+                     else wall_power(case, record, name))
         work[name] = np.interp(t, tp, cumulative(tp, power))
     out_flux = cumulative(t, 0.5 * RHO * scale * series("topKEflux", "surfaceFieldValue")[:, 1])
     absorbed = sum(work.values()) - kin - out_flux
@@ -333,7 +365,9 @@ def main(argv=None):
     ap.add_argument("record", help="record file of `baffle_damping.py record` (.npz)")
     ap.add_argument("--h", type=float, default=0.01, help="element size, m")
     ap.add_argument("--grading", type=float, default=0.25)
-    ap.add_argument("--baffle", choices=["moving", "rigid", "none"], default="moving")
+    ap.add_argument("--baffle", choices=["moving", "rigid", "moving-thick", "rigid-thick",
+                                         "none"], default="moving",
+                    help="*-thick: the paper's 3 mm plate instead of a zero-thickness one")
     ap.add_argument("--rigid-wall", action="store_true", help="hold the cylindrical wall still")
     ap.add_argument("--dt", type=float, default=1e-4, help="fixed time step, s")
     ap.add_argument("--end-time", type=float, default=0.06)
