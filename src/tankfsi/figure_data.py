@@ -67,11 +67,12 @@ class FigureData:
         self.t, self.stress, self.pressure = [], [], []
         self.flow: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
 
-    def record(self, model, vm_element_nodal: np.ndarray) -> None:
-        """vm_element_nodal: (n_elements, 2) surface von Mises at the element ends."""
+    def record(self, model, stress: np.ndarray) -> None:
+        """stress: the surface von Mises at the element corners `stress_index` (into the
+        raveled (n_elements, corners) array), Pa."""
         st = model.fuel.state
         self.t.append(st.t)
-        self.stress.append(vm_element_nodal.ravel()[self.stress_index])
+        self.stress.append(np.asarray(stress, dtype=float))
         self.pressure.append(np.r_[st.p[self.fuel_bottom], st.p[self.fuel_wall]])
 
     def after_step(self, model) -> None:

@@ -77,6 +77,12 @@ class TankProbes:
             (c, name) for c, name in enumerate(space.coordinates) if c != space.vertical]
 
     @property
+    def stress_nodes(self) -> np.ndarray:
+        """The shell nodes whose nodal stress `sample` reads."""
+        return np.unique(np.concatenate([[self.bottom_centre]] + [
+            [*b.third_nodes, *b.nodes] for b in self.baffles]).astype(np.int64))
+
+    @property
     def columns(self) -> list[str]:
         cols = ["time_s", "bottom_centre_displacement_m", "bottom_centre_effective_stress_Pa",
                 "bottom_centre_pressure_Pa"]
@@ -227,6 +233,11 @@ class UserProbes:
     def columns(self) -> list[str]:
         return [f"{p.name}_{s}" for p, _ in self.probes for s in self.suffixes[p.kind]]
 
+    @property
+    def stress_nodes(self) -> np.ndarray:
+        return np.array([node for p, node in self.probes if p.kind == "shell_stress"],
+                        dtype=np.int64)
+
     def sample(self, model, vm_nodal: np.ndarray | None = None) -> dict[str, float]:
         row, fuel = {}, model.fuel.state
         for probe, node in self.probes:
@@ -256,6 +267,12 @@ class ProbeSet:
     @property
     def columns(self) -> list[str]:
         return [c for part in self.parts for c in part.columns]
+
+    @property
+    def stress_nodes(self) -> np.ndarray:
+        """The shell nodes whose nodal stress a row reads (D137)."""
+        return np.unique(np.concatenate([np.zeros(0, np.int64)] + [
+            part.stress_nodes for part in self.parts if hasattr(part, "stress_nodes")]))
 
     def sample(self, model, vm_nodal: np.ndarray | None = None) -> dict[str, float]:
         row = {}

@@ -19,6 +19,7 @@ from .figure_data import FLOW_STAGES, FigureData, at_any
 from .metrics import response_metrics
 from .probes import FuelProbes, PistonProbes, TankProbes, surface_von_mises
 from .shells.build import structure_stresses
+from .shells.quad.stress import StressSampler
 
 SURFACES = ("inner", "outer")  # the more stressed surface, as `surface_von_mises`
 
@@ -31,26 +32,53 @@ class ShellResponse:
         self.shell_mesh = model.shell_mesh
         self.ip_max = {"bottom": 0.0} | {f"baffle{b.k}": 0.0 for b in self.probes.baffles}
         self.figure_data = FigureData(case, model, self.probes)
+        self._sampler = None  # the 3D history rows' stresses (D137), built at the first row
 
     def stop_times(self) -> list[float]:
         return list(self.figure_data.flow_times)
 
     def sample(self, probe_set) -> dict[str, float]:
         """One history row; the shell stresses are recovered once for the row, the
-        integration-point maxima and the figure data."""
+        integration-point maxima and the figure data. The 3D shell evaluates only the values
+        the row reads (`StressSampler`, D137; the full recovery stays for the fields)."""
         m = self.model
+        if m.space.dim == 3:
+            return self._sample_3d(probe_set)
         s = structure_stresses(m.structure, m.partner.state.u)
         nodal = np.maximum(s.nodal_von_mises["inner"], s.nodal_von_mises["outer"])
-        self._track_integration_point_max(np.max([s.von_mises[k] for k in SURFACES], axis=0))
-        self.figure_data.record(m, np.max([s.element_nodal_von_mises[k] for k in SURFACES],
-                                          axis=0))
+        point = np.max([s.von_mises[k] for k in SURFACES], axis=0)
+        self._track_integration_point_max({part: point[elements] for part, elements
+                                           in self._ip_elements().items()})
+        corner = np.max([s.element_nodal_von_mises[k] for k in SURFACES], axis=0)
+        self.figure_data.record(m, corner.ravel()[self.figure_data.stress_index])
         return probe_set.sample(m, nodal)
 
-    def _track_integration_point_max(self, vm_point: np.ndarray) -> None:
+    def _ip_elements(self) -> dict[str, np.ndarray]:
         mesh = self.model.shell_mesh
+        return {part: mesh.part_elements(part) for part in self.ip_max}
+
+    def _sample_3d(self, probe_set) -> dict[str, float]:
+        m = self.model
+        if self._sampler is None:
+            self._nodes = probe_set.stress_nodes
+            parts = self._ip_elements()
+            self._ip_parts = {part: np.searchsorted(np.unique(np.concatenate(list(
+                parts.values()))), elements) for part, elements in parts.items()}
+            self._sampler = StressSampler(m.structure, self._nodes,
+                                          self.figure_data.stress_index,
+                                          np.unique(np.concatenate(list(parts.values()))))
+        at_nodes, corner, point = self._sampler(m.partner.state.u)
+        self._track_integration_point_max({part: point[rows]
+                                           for part, rows in self._ip_parts.items()})
+        self.figure_data.record(m, corner)
+        nodal = np.full(len(m.shell_mesh.points), np.nan)  # only the probes' nodes are read
+        nodal[self._nodes] = at_nodes
+        return probe_set.sample(m, nodal)
+
+    def _track_integration_point_max(self, vm_point: dict[str, np.ndarray]) -> None:
+        """vm_point: the Gauss-point von Mises of each part's elements."""
         for part in self.ip_max:
-            self.ip_max[part] = max(self.ip_max[part], float(vm_point[mesh.part_elements(part)]
-                                                             .max()))
+            self.ip_max[part] = max(self.ip_max[part], float(vm_point[part].max()))
 
     def after_step(self) -> None:
         self.figure_data.after_step(self.model)

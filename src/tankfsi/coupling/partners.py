@@ -8,6 +8,8 @@ coupling schemes need (`tankfsi.coupling.protocols.StructurePartner`):
   effective tangent dr/dx = M/(beta dt^2) + C gamma/(beta dt) + K_T(x); `force_residual(x)`
   the residual alone and `tangent(x)` the tangent alone (the semi-implicit Newton assembles the
   tangent only when it refreshes its factorization, D87);
+- `start()`: the predictor of u^{n+1}, constant acceleration at the last step's mean
+  acceleration (v^n - v^{n-1})/dt (D135);
 - `velocity_affine()`: v^{n+1} = v0 + c x (Eq. (18a) with (18b) solved for a^{n+1});
 - `start_residual()`: the same residual at t^n (for the midpoint form of the semi-implicit
   scheme);
@@ -36,6 +38,7 @@ class StructurePartner:
         self.structure, self.integrator, self.body_force = structure, integrator, body_force
         self.dofs = structure.dofs
         self.state = integrator.initial_state(self._load(0.0))
+        self.mean_acceleration = self.state.a  # (v^n - v^{n-1})/dt of the last step (D135)
         self.n_equations = self.dofs.n_equations
         self.dt = 0.0
 
@@ -55,9 +58,14 @@ class StructurePartner:
         return M @ self.dofs.restrict(self.state.a) - f
 
     def start(self) -> np.ndarray:
-        """Predictor of u^{n+1}: constant acceleration over the step."""
+        """Predictor of u^{n+1}: constant acceleration over the step, the last step's mean
+        acceleration (v^n - v^{n-1})/dt rather than a^n. The midpoint form of the
+        semi-implicit scheme (D41) leaves a^n free up to an alternating part (-1)^n e (it
+        cancels from u, v and the residual), which grows where the structure rings at the
+        step's Nyquist frequency (the baffle's hole edge: 2e6 rad/s^2 after 350 steps) and
+        would put a constant-acceleration predictor 5 step increments off (D135)."""
         s, dt = self.state, self.dt
-        return self.dofs.restrict(s.u + dt * s.v + 0.5 * dt**2 * s.a)
+        return self.dofs.restrict(s.u + dt * s.v + 0.5 * dt**2 * self.mean_acceleration)
 
     def velocity(self) -> np.ndarray:
         return self.dofs.restrict(self.state.v)
@@ -88,10 +96,12 @@ class StructurePartner:
 
     def set_acceleration(self, a: np.ndarray) -> None:
         self.state = replace(self.state, a=self.dofs.expand(a))
+        self.mean_acceleration = self.state.a
 
     def commit(self, x: np.ndarray) -> None:
         u = self.dofs.expand(x)
         v, a = self.integrator.kinematics(u, self.state, self.dt)
+        self.mean_acceleration = (v - self.state.v) / self.dt
         self.state = ShellState(self.state.t + self.dt, u, v, a)
 
     def energy(self) -> dict[str, float]:
@@ -101,7 +111,9 @@ class StructurePartner:
 
     def snapshot(self) -> dict[str, np.ndarray]:
         s = self.state
-        return {"t": s.t, "u": s.u, "v": s.v, "a": s.a}
+        return {"t": s.t, "u": s.u, "v": s.v, "a": s.a, "a_mean": self.mean_acceleration}
 
     def restore(self, data: dict) -> None:
         self.state = ShellState(float(data["t"]), data["u"], data["v"], data["a"])
+        # checkpoints written before D135 have no mean acceleration: a^n instead
+        self.mean_acceleration = data.get("a_mean", data["a"])

@@ -67,6 +67,7 @@ class CouplingOptions:
     max_iterations: int = 25
     refresh_after: int = 8  # iterations with an old LU before it is refreshed
     refresh_steps: int = 10  # steps that refresh at their start once an LU did not last (D89)
+    round_off_floor: float = 1e-6  # accepted error where a fresh LU cannot reduce it (D136)
     slow_contraction: float = 0.7  # refresh the LU when an iteration reduces the error less
     # (an LU of the block Jacobian costs more than ~10 iterations with an old one: measured
     # on the no-baffle case, 200 steps: 3.95 s CPU reusing, 4.95 s refreshing after 4)
@@ -200,24 +201,27 @@ class SemiImplicit(_Scheme):
         self._every_step = max(self._every_step - 1, 0)
         stale = opt.refresh_after if start_refresh else 0
         self._lu_age += 1
-        last = math.inf
+        last, fresh = math.inf, False
         for it in range(1, opt.max_iterations + 1):
             error = max(np.linalg.norm(R_f) / ref_f, np.linalg.norm(R_s) / ref_s)
             if not np.isfinite(error):
                 raise CouplingDiverged("non-finite residual in the coupled pressure-structure "
                                        "solve")
-            if error <= opt.tolerance:
+            slow = error > opt.slow_contraction * last
+            if error <= opt.tolerance or (fresh and slow and error <= opt.round_off_floor):
+                # the second test: an iteration with the Jacobian of its own iterate did not
+                # reduce the residual, i.e. it is at its round-off floor (D136)
                 self._last_stale = stale
                 return CoupledSolution(p, x, it - 1, self.factorizations)
-            if (self._lu is None or stale >= opt.refresh_after
-                    or error > opt.slow_contraction * last):
+            fresh = False
+            if self._lu is None or stale >= opt.refresh_after or slow:
                 if self._lu is not None and it > 1 and self._lu_age <= 2:
                     # an LU from the last step is exhausted in this one: the Jacobian changes
                     # faster than an LU pays; refresh at the start of the next steps
                     self._every_step = opt.refresh_steps
                 A = H + sp.diags(mass) if compressible else H
                 self._factor(A, BT, 0.5 * partner.tangent(x), free, c / dt)
-                self._lu_age, stale = 1, 0
+                self._lu_age, stale, fresh = 1, 0, True
             delta = self._lu.solve(-np.concatenate([R_f, R_s]))
             p[free] += delta[: len(free)]
             x = x + delta[len(free):]

@@ -17,6 +17,10 @@ value at a clamped edge and converges at first order only, and so does a fit to 
 points themselves (two equal values across the element flatten the fitted slope by 3/4); the
 element centre is the point where the MITC4 curvature is superconvergent (measured, D108).
 
+`patch_operator` is the same recovery as a sparse matrix from the element-centre values to the
+corner slots (it is linear in the values, its weights depend on the reference mesh only): built
+once, it recovers only the slots a history row needs (`stress.StressSampler`, D137).
+
 `element_extrapolation` is the per-element alternative (bilinear from the Gauss points to the
 corners, averaged over the part's elements at a node), kept for comparison.
 """
@@ -26,6 +30,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.sparse as sp
 
 from .kinematics import GP_N
 
@@ -79,51 +84,102 @@ def patch_recovery(points: np.ndarray, elements: np.ndarray, element_part: np.nd
     return out
 
 
+def patch_operator(points: np.ndarray, elements: np.ndarray, element_part: np.ndarray,
+                   directors: np.ndarray) -> sp.csr_matrix:
+    """`patch_recovery` as a matrix R (4 n_e x n_e): the recovered value of corner a of element
+    e (row 4 e + a) is R @ (the element-centre means of the Gauss values), with the weights of
+    `patch_recovery` (the least-squares fits and the boundary extrapolation are linear in the
+    values)."""
+    n = len(elements)
+    centres = np.einsum("ga,eai->ei", GP_N, points[elements]) / 4.0
+    slot = np.arange(4 * n).reshape(n, 4)
+    blocks = []
+    for tag in np.unique(element_part):
+        part = np.flatnonzero(element_part == tag)
+        R = _part_operator(points, elements[part], directors[part], centres[part]).tocoo()
+        blocks.append((slot[part].ravel()[R.row], part[R.col], R.data))
+    rows, cols, values = (np.concatenate(b) for b in zip(*blocks))
+    return sp.csr_matrix((values, (rows, cols)), shape=(4 * n, n))
+
+
+class _Patches:
+    """The reference geometry of one part's patches (module docstring)."""
+
+    def __init__(self, points, conn, directors, centres):
+        nodes, local = np.unique(conn, return_inverse=True)
+        self.local = local = local.reshape(conn.shape)
+        self.n_nodes = n_nodes = len(nodes)
+        normal = np.zeros((n_nodes, 3))
+        normal[local.ravel()] = directors.reshape(-1, 3)
+        self.t1, self.t2 = _tangents(normal)
+        self.X = X = points[nodes]
+        self.scale = math.sqrt(np.linalg.norm(np.cross(X[local[:, 2]] - X[local[:, 0]],
+                                                       X[local[:, 3]] - X[local[:, 1]]),
+                                              axis=1).mean())
+        self.node = node = local.ravel()  # one (node, element) incidence per corner
+        self.element = np.repeat(np.arange(len(conn)), 4)
+        self.phi = phi = self.basis(node, centres[self.element])  # (n_inc, 3)
+        self.A = np.zeros((n_nodes, 3, 3))
+        np.add.at(self.A, node, np.einsum("pk,pl->pkl", phi, phi))
+        self.elements_at = np.bincount(node, minlength=n_nodes)
+        self.fitted = self.elements_at >= 3  # a linear fit needs three element centres
+        edges = np.sort(local[:, EDGES].reshape(-1, 2), axis=1)
+        unique, count = np.unique(edges, axis=0, return_counts=True)
+        boundary = np.zeros(n_nodes, bool)
+        boundary[unique[count == 1].ravel()] = True
+        # (boundary node, interior node of the same element) pairs, each once
+        pairs = np.stack([np.repeat(local, 4, axis=1).ravel(), np.tile(local, (1, 4)).ravel()],
+                         1)
+        self.pairs = np.unique(pairs[boundary[pairs[:, 0]] & ~boundary[pairs[:, 1]]], axis=0)
+
+    def basis(self, node, x):  # (..., 3) linear basis of `node`'s patch at points x
+        d = (x - self.X[node]) / self.scale
+        return np.stack([np.ones(d.shape[:-1]), np.einsum("...i,...i->...", d, self.t1[node]),
+                         np.einsum("...i,...i->...", d, self.t2[node])], axis=-1)
+
+
 def _part_recovery(points, conn, directors, centres, means):
-    nodes, local = np.unique(conn, return_inverse=True)
-    local = local.reshape(conn.shape)
-    n_nodes, channels = len(nodes), means.shape[1]
-    normal = np.zeros((n_nodes, 3))
-    normal[local.ravel()] = directors.reshape(-1, 3)
-    t1, t2 = _tangents(normal)
-    X = points[nodes]
-    scale = math.sqrt(np.linalg.norm(np.cross(X[local[:, 2]] - X[local[:, 0]],
-                                              X[local[:, 3]] - X[local[:, 1]]), axis=1).mean())
-
-    def basis(node, x):  # (..., 3) linear basis of `node`'s patch at points x
-        d = (x - X[node]) / scale
-        return np.stack([np.ones(d.shape[:-1]), np.einsum("...i,...i->...", d, t1[node]),
-                         np.einsum("...i,...i->...", d, t2[node])], axis=-1)
-
-    node = local.ravel()  # one (node, element) incidence per corner
-    element = np.repeat(np.arange(len(conn)), 4)
-    phi = basis(node, centres[element])  # (n_inc, 3)
-    A = np.zeros((n_nodes, 3, 3))
+    g = _Patches(points, conn, directors, centres)
+    node, element, n_nodes, channels = g.node, g.element, g.n_nodes, means.shape[1]
     b = np.zeros((n_nodes, 3, channels))
-    np.add.at(A, node, np.einsum("pk,pl->pkl", phi, phi))
-    np.add.at(b, node, np.einsum("pk,pc->pkc", phi, means[element]))
-    elements_at = np.bincount(node, minlength=n_nodes)
-    fitted = elements_at >= 3  # a linear fit needs three element centres
+    np.add.at(b, node, np.einsum("pk,pc->pkc", g.phi, means[element]))
+    fitted, elements_at = g.fitted, g.elements_at
     coefficients = np.zeros((n_nodes, 3, channels))
-    coefficients[fitted] = np.linalg.solve(A[fitted], b[fitted])
+    coefficients[fitted] = np.linalg.solve(g.A[fitted], b[fitted])
     mean = np.zeros((n_nodes, channels))
     np.add.at(mean, node, means[element])
     coefficients[~fitted, 0] = mean[~fitted] / elements_at[~fitted, None]
     value = coefficients[:, 0].copy()
-
-    edges = np.sort(local[:, EDGES].reshape(-1, 2), axis=1)
-    unique, count = np.unique(edges, axis=0, return_counts=True)
-    boundary = np.zeros(n_nodes, bool)
-    boundary[unique[count == 1].ravel()] = True
-    # (boundary node, interior node of the same element) pairs, each once
-    pairs = np.stack([np.repeat(local, 4, axis=1).ravel(), np.tile(local, (1, 4)).ravel()], 1)
-    pairs = np.unique(pairs[boundary[pairs[:, 0]] & ~boundary[pairs[:, 1]]], axis=0)
-    if len(pairs):
-        at, source = pairs[:, 0], pairs[:, 1]
-        estimate = np.einsum("pk,pkc->pc", basis(source, X[at]), coefficients[source])
+    if len(g.pairs):
+        at, source = g.pairs[:, 0], g.pairs[:, 1]
+        estimate = np.einsum("pk,pkc->pc", g.basis(source, g.X[at]), coefficients[source])
         total = np.zeros((n_nodes, channels))
         np.add.at(total, at, estimate)
         count = np.bincount(at, minlength=n_nodes)
         has = count > 0
         value[has] = total[has] / count[has, None]
-    return value[local]
+    return value[g.local]
+
+
+def _part_operator(points, conn, directors, centres) -> sp.csr_matrix:
+    """(4 n_part x n_part) `_part_recovery` as a matrix: its corner values from the means."""
+    g = _Patches(points, conn, directors, centres)
+    node, element, n_nodes = g.node, g.element, g.n_nodes
+    # the patch coefficients (a, b, c) of each node from each incident element's mean
+    weight = np.zeros((len(node), 3))
+    fit = g.fitted[node]
+    weight[fit] = np.linalg.solve(g.A[node[fit]], g.phi[fit][..., None])[..., 0]
+    weight[~fit, 0] = 1.0 / g.elements_at[node[~fit]]
+    C = sp.csr_matrix((weight.ravel(), ((3 * node[:, None] + np.arange(3)).ravel(),
+                                        np.repeat(element, 3))), shape=(3 * n_nodes, len(conn)))
+    value = C[3 * np.arange(n_nodes)]
+    if len(g.pairs):
+        at, source = g.pairs[:, 0], g.pairs[:, 1]
+        count = np.bincount(at, minlength=n_nodes)
+        estimate = g.basis(source, g.X[at]) / count[at, None]
+        P = sp.csr_matrix((estimate.ravel(), (np.repeat(at, 3),
+                                              (3 * source[:, None] + np.arange(3)).ravel())),
+                          shape=(n_nodes, 3 * n_nodes))
+        keep = sp.diags((count == 0).astype(float))
+        value = keep @ value + P @ C
+    return sp.csr_matrix(value)[g.local.ravel()]

@@ -18,6 +18,11 @@ Nodal values per part (as the axisymmetric `shells.stress`): superconvergent pat
 the Gauss values (`recovery`, D108; a part's boundary nodes extrapolated across two element
 rows); `element_nodal` keeps one value per part at a junction, `nodal_von_mises` averages the
 parts meeting at a node.
+
+`StressSampler` gives the few of these values a history row reads (the surface von Mises at
+some nodes, element corners and Gauss points) from the resultants of the elements they depend
+on and the patch recovery as a precomputed sparse matrix (`recovery.patch_operator`): the same
+numbers as `shell_stresses` to round-off at a fraction of its cost (D137).
 """
 
 from __future__ import annotations
@@ -26,11 +31,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from numba import njit
 
 from .kinematics import (gauss_strains, local_frame, moduli, nodal_state, shear_weights,
                          tying_shear, workspace)
-from .recovery import element_extrapolation, patch_recovery
+from .recovery import element_extrapolation, patch_operator, patch_recovery
 from .structure import QuadShellStructure
 
 SURFACES = {"top": 0.5, "mid": 0.0, "bottom": -0.5, "gauss_top": 0.5 / math.sqrt(3.0),
@@ -49,14 +55,17 @@ class QuadShellStresses:
     nodal_von_mises: dict[str, np.ndarray]  # surface -> (n_nodes,) parts averaged, Pa
 
 
-def resultants(structure: QuadShellStructure, u: np.ndarray):
-    """(S, frames) at the Gauss points for the full-DOF displacement u."""
-    n = len(structure.mesh.elements)
+def resultants(structure: QuadShellStructure, u: np.ndarray, elements: np.ndarray | None = None):
+    """(S, frames) at the Gauss points for the full-DOF displacement u; of `elements` only if
+    given (indices, in their order)."""
+    pick = slice(None) if elements is None else elements
+    X, D = structure.reference_coordinates[pick], structure.directors[pick]
+    n = len(X)
     S, frames = np.zeros((n, 4, 8)), np.zeros((n, 4, 3, 3))
-    h, E, nu = structure._material
-    _resultants(structure.reference_coordinates, structure.directors,
-                structure.element_displacements(u), h, E, nu, structure.linear, S, frames,
-                workspace())
+    h, E, nu = (np.ascontiguousarray(a[pick]) for a in structure._material)
+    _resultants(np.ascontiguousarray(X), np.ascontiguousarray(D),
+                np.ascontiguousarray(structure.element_displacements(u)[pick]), h, E, nu,
+                structure.linear, S, frames, workspace())
     return S, frames
 
 
@@ -86,6 +95,13 @@ def _resultants(X, D, ue, h, E, nu, linear, S, frames, ws):
                 S[k, gp, 6 + i] = cs * (W[i, 0] * values[0] + W[i, 1] * values[1]
                                         + W[i, 2] * values[2] + W[i, 3] * values[3])
             local_frame(base[0], base[1], frames[k, gp])
+
+
+def global_stresses(S: np.ndarray, frames: np.ndarray, t: np.ndarray, z_over_t: float
+                    ) -> np.ndarray:
+    """(n_e, 4, 6) global Cartesian stress components at z = z_over_t * t."""
+    local = local_stresses(S, t, z_over_t)
+    return to_components(np.einsum("egia,egij,egjb->egab", frames, local, frames))
 
 
 def local_stresses(S: np.ndarray, t: np.ndarray, z_over_t: float) -> np.ndarray:
@@ -130,9 +146,7 @@ def shell_stresses(structure: QuadShellStructure, u: np.ndarray, recovery: str =
     mesh = structure.mesh
     gauss, vm, en_vm, nodal = {}, {}, {}, {}
     for name, z in SURFACES.items():
-        local = local_stresses(S, t, z)
-        glob = np.einsum("egia,egij,egjb->egab", frames, local, frames)  # e_i (x) e_j
-        gauss[name] = to_components(glob)
+        gauss[name] = global_stresses(S, frames, t, z)
         vm[name] = von_mises(gauss[name])
     stacked = np.concatenate([gauss[name] for name in SURFACES], axis=2)
     if recovery == "patch":
@@ -147,3 +161,53 @@ def shell_stresses(structure: QuadShellStructure, u: np.ndarray, recovery: str =
         en_vm[name] = von_mises(en[name])
         nodal[name] = nodal_average(mesh.elements, en_vm[name], len(mesh.points))
     return QuadShellStresses(S, frames, gauss, vm, en, en_vm, nodal)
+
+
+class StressSampler:
+    """The surface von Mises stresses of a history row (D137), max over the two faces ('top'
+    and 'bottom'), as `shell_stresses` gives them: at `nodes` the nodal values (the parts
+    meeting at a node averaged), at the element corners `slots` (index 4 e + a) the per-part
+    recovered values, at the Gauss points of `elements` the Gauss values. Only the elements
+    these depend on are evaluated (the patches of the wanted corners and `elements`), and the
+    patch recovery is the precomputed matrix of `recovery.patch_operator`."""
+
+    faces = ("top", "bottom")
+
+    def __init__(self, structure: QuadShellStructure, nodes, slots, elements):
+        mesh = structure.mesh
+        nodes, slots, elements = (np.asarray(a, dtype=np.int64) for a in (nodes, slots, elements))
+        corners = mesh.elements.ravel()
+        at_nodes = np.flatnonzero(np.isin(corners, nodes))  # every corner slot at the nodes
+        wanted = np.unique(np.concatenate([at_nodes, slots]))
+        R = patch_operator(mesh.points, mesh.elements, mesh.element_part,
+                           structure.directors)[wanted]
+        self.elements = np.unique(np.concatenate([R.indices, elements]))
+        position = np.full(len(mesh.elements), -1)
+        position[self.elements] = np.arange(len(self.elements))
+        self.recovery = sp.csr_matrix((R.data, position[R.indices], R.indptr),
+                                      shape=(len(wanted), len(self.elements)))
+        # nodal average over the wanted slots at each node (all of the node's corners)
+        order = np.argsort(nodes)
+        sorted_nodes = nodes[order]
+        rows_at = np.flatnonzero(np.isin(corners[wanted], nodes))
+        k = order[np.searchsorted(sorted_nodes, corners[wanted][rows_at])]
+        count = np.bincount(k, minlength=len(nodes))
+        self.average = sp.csr_matrix((1.0 / count[k], (k, rows_at)),
+                                     shape=(len(nodes), len(wanted)))
+        self.slot_rows = np.searchsorted(wanted, slots)
+        self.gauss_rows = position[elements]
+        self.structure = structure
+        self.thickness = structure.section.thickness[self.elements]
+
+    def __call__(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(nodal (len(nodes),), corner (len(slots),), Gauss (len(elements), 4)) in Pa."""
+        S, frames = resultants(self.structure, u, self.elements)
+        out = None
+        for face in self.faces:
+            gauss = global_stresses(S, frames, self.thickness, SURFACES[face])
+            corner = von_mises(self.recovery @ gauss.mean(axis=1))
+            values = (self.average @ corner, corner[self.slot_rows],
+                      von_mises(gauss[self.gauss_rows]))
+            out = values if out is None else tuple(np.maximum(a, b)
+                                                   for a, b in zip(out, values))
+        return out

@@ -1,0 +1,60 @@
+"""The semi-implicit Newton's predictor and refresh rule (D135, D136) on the quick case (one
+baffle, coarse mesh).
+
+D135: the midpoint form of the structure equation (D41) leaves the Newmark acceleration a^n
+free up to an alternating part: a^n + e changes neither u^{n+1} nor v^{n+1} (it cancels from
+the residual) and comes out as a^{n+1} - e. The predictor uses the last step's mean
+acceleration (v^n - v^{n-1})/dt, which carries no such part."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from tankfsi.case import load_case
+from tankfsi.model import build_model, model_state, reset_caches, restore_state
+from tankfsi.timeloop import advance, next_time_step
+
+
+@pytest.fixture(scope="module")
+def quick_model(request):
+    case = load_case(request.config.rootpath / "cases" / "quick.toml")
+    model = build_model(case)
+    for _ in range(30):
+        advance(model, next_time_step(model, case.numerics.end_time))
+    return model
+
+
+def _step(model, snapshot, perturb=None):
+    restore_state(model, {k: np.copy(v) for k, v in snapshot.items()})
+    reset_caches(model)
+    partner = model.partner
+    if perturb is not None:
+        partner.state = replace(partner.state, a=partner.state.a + perturb)
+    dt = next_time_step(model, model.case.numerics.end_time)
+    partner.begin_step(model.fuel.state.t, dt)
+    x0 = partner.start()
+    advance(model, dt)
+    s = partner.state
+    return x0, s.u.copy(), s.v.copy(), s.a.copy()
+
+
+def test_the_acceleration_is_free_up_to_an_alternating_part(quick_model):
+    model = quick_model
+    snapshot = model_state(model)
+    partner = model.partner
+    u_n = partner.state.u.copy()
+    free = partner.dofs.expand(np.ones(partner.n_equations)) > 0
+    rng = np.random.default_rng(3)
+    e = np.where(free, rng.standard_normal(u_n.shape), 0.0) * np.abs(partner.state.a).max()
+    x_a, u_a, v_a, a_a = _step(model, snapshot)
+    x_b, u_b, v_b, a_b = _step(model, snapshot, perturb=e)
+    np.testing.assert_array_equal(x_a, x_b)  # the predictor does not see e (D135)
+    increment = np.abs(u_a - u_n).max()
+    assert np.abs(u_b - u_a).max() <= 1e-7 * increment  # the Newton tolerance is 1e-8
+    assert np.abs(v_b - v_a).max() <= 1e-7 * np.abs(v_a).max()
+    assert np.abs(a_b + e - a_a).max() <= 1e-6 * np.abs(e).max()
+    # and the mean acceleration of the step is what the next predictor uses
+    dt = partner.state.t - snapshot["structure_t"]
+    np.testing.assert_allclose(partner.mean_acceleration, (v_b - snapshot["structure_v"]) / dt,
+                               rtol=0, atol=1e-9 * np.abs(partner.mean_acceleration).max())
