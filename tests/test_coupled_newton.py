@@ -1,4 +1,4 @@
-"""The semi-implicit Newton's predictor and refresh rule (D135, D136) on the quick case (one
+"""The semi-implicit Newton's predictor and refresh rule (D135, D138) on the quick case (one
 baffle, coarse mesh).
 
 D135: the midpoint form of the structure equation (D41) leaves the Newmark acceleration a^n
@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from tankfsi.case import load_case
+from tankfsi.coupling.refresh import CostRefresh
 from tankfsi.model import build_model, model_state, reset_caches, restore_state
 from tankfsi.timeloop import advance, next_time_step
 
@@ -58,3 +59,33 @@ def test_the_acceleration_is_free_up_to_an_alternating_part(quick_model):
     dt = partner.state.t - snapshot["structure_t"]
     np.testing.assert_allclose(partner.mean_acceleration, (v_b - snapshot["structure_v"]) / dt,
                                rtol=0, atol=1e-9 * np.abs(partner.mean_acceleration).max())
+
+
+def test_cost_refresh_replaces_the_lu_at_the_optimal_cycle():
+    """D138: with extra iterations growing by one per step (x_k = k - 1) and a factorization
+    worth 10 iterations, the mean cost per step (10 + sum x)/m is least at m = 4-5
+    (sqrt(2 * 10)); the rule refactors after the fifth step, where x_5 = 4 reaches
+    (10 + 0 + 1 + 2 + 3 + 4) / 5."""
+    rule = CostRefresh(cost=10.0)
+    decisions = []
+    for iterations in range(2, 9):
+        decisions.append(rule.at_start())
+        if decisions[-1]:
+            break
+        rule.end_step(iterations)
+    assert decisions == [False] * 5 + [True]
+    means = [(10 + sum(range(m))) / m for m in range(1, 9)]
+    assert int(np.argmin(means)) + 1 in (4, 5)
+
+
+def test_cost_refresh_in_a_step():
+    """Refactor when the iterations still needed at the kept LU's contraction, log(tol/e) /
+    log(rho), exceed the factorization plus a fresh LU's iterations, would overrun the limit,
+    or when the LU stalls."""
+    rule = CostRefresh(cost=10.0, max_iterations=25)
+    rule.end_step(2)  # a fresh LU needs 2
+    # rho = 0.5 from 2e-4 to 1e-4: 13.3 more iterations to 1e-8
+    assert rule.in_step(1, 1e-4, 2e-4, 1e-8)  # 13.3 > 10 + 2
+    assert not CostRefresh(cost=20.0).in_step(1, 1e-4, 2e-4, 1e-8)
+    assert CostRefresh(cost=20.0).in_step(12, 1e-4, 2e-4, 1e-8)  # 12 + 13.3 > 24
+    assert CostRefresh(cost=100.0).in_step(1, 0.95e-4, 1e-4, 1e-8)  # stalled (rho >= 0.9)

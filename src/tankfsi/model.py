@@ -16,6 +16,7 @@ from .case import Case
 from .coupling.interface import CoupledWall, WettedInterface
 from .coupling.partners import StructurePartner
 from .coupling.protocols import FluidPartner, Structure
+from .coupling.refresh import REFRESH_RULES
 from .coupling.schemes import SCHEMES, CouplingOptions, consistent_initial_state
 from .fuel import FuelState
 from .fuel.setup import initial_mesh, solver_for_case
@@ -59,8 +60,10 @@ def build_model(case: Case) -> Model:
     partner = StructurePartner(built.structure, built.integrator,
                                lambda t: fuel_mesh.space.body_force(case.load, t))
     n, space = case.numerics, fuel_mesh.space
+    refresh, cost = REFRESH_RULES[space.name]
     options = CouplingOptions(1.0 / case.fuel.bulk_modulus if case.fuel.compressible else 0.0,
                               n.newton_tolerance, n.newton_max_iterations,
+                              refresh=refresh, factorization_cost=cost,
                               linear_solver=space.solver_choice("coupled", n.coupled_solver),
                               pressure_method=space.solver_choice("pressure", n.pressure_solver))
     scheme = SCHEMES[case.numerics.coupling](fuel, partner, built.interface, options)

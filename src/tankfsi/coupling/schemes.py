@@ -41,6 +41,7 @@ from ..shells.newton import newton
 from ..registry import registrar
 from .interface import WettedInterface
 from .linear import coupled_factorization
+from .refresh import CostRefresh
 
 SCHEMES: dict[str, type] = {}
 
@@ -71,6 +72,8 @@ class CouplingOptions:
     slow_contraction: float = 0.7  # refresh the LU when an iteration reduces the error less
     # (an LU of the block Jacobian costs more than ~10 iterations with an old one: measured
     # on the no-baffle case, 200 steps: 3.95 s CPU reusing, 4.95 s refreshing after 4)
+    refresh: str = "d89"  # when to refactor: 'd89' (the rules above) or 'cost' (D138)
+    factorization_cost: float = 13.0  # a factorization in iterations, for 'cost' (D138)
     linear_solver: str = "block-lu"  # `coupling.linear.COUPLED_SOLVERS` (D92)
     pressure_method: str = "lu-cg"  # `fuel.pressure.PRECONDITIONERS`, for the Schur path
 
@@ -167,6 +170,9 @@ class SemiImplicit(_Scheme):
         self._lu, self._last_stale = None, 0
         self._lu_age = 0  # steps begun with the kept LU
         self._every_step = 0  # steps left that refresh the LU at their start (D89)
+        opt = self.options
+        self._rule = CostRefresh(opt.factorization_cost, opt.max_iterations) \
+            if opt.refresh == "cost" else None
 
     def solve(self, pred: Prediction) -> CoupledSolution:
         fuel, partner, opt = self.fuel, self.partner, self.options
@@ -197,9 +203,13 @@ class SemiImplicit(_Scheme):
         # refresh before the first iteration rather than after `refresh_after` of them when the
         # last step needed as many iterations with its LU as the in-step rule allows, or while
         # LUs do not last a step (D89)
-        start_refresh = self._last_stale >= opt.refresh_after or self._every_step > 0
-        self._every_step = max(self._every_step - 1, 0)
-        stale = opt.refresh_after if start_refresh else 0
+        rule = self._rule  # D138, else the rules of D89
+        if rule is None:
+            start_refresh = self._last_stale >= opt.refresh_after or self._every_step > 0
+            self._every_step = max(self._every_step - 1, 0)
+        else:
+            start_refresh = rule.at_start()
+        stale = opt.refresh_after if start_refresh and rule is None else 0
         self._lu_age += 1
         last, fresh = math.inf, False
         for it in range(1, opt.max_iterations + 1):
@@ -212,9 +222,16 @@ class SemiImplicit(_Scheme):
                 # the second test: an iteration with the Jacobian of its own iterate did not
                 # reduce the residual, i.e. it is at its round-off floor (D136)
                 self._last_stale = stale
+                if rule is not None:
+                    rule.end_step(stale)
                 return CoupledSolution(p, x, it - 1, self.factorizations)
             fresh = False
-            if self._lu is None or stale >= opt.refresh_after or slow:
+            if rule is not None:
+                refresh = self._lu is None or (it == 1 and start_refresh) or (
+                    it > 1 and rule.in_step(stale, error, last, opt.tolerance))
+            else:
+                refresh = self._lu is None or stale >= opt.refresh_after or slow
+            if refresh:
                 if self._lu is not None and it > 1 and self._lu_age <= 2:
                     # an LU from the last step is exhausted in this one: the Jacobian changes
                     # faster than an LU pays; refresh at the start of the next steps
@@ -222,6 +239,8 @@ class SemiImplicit(_Scheme):
                 A = H + sp.diags(mass) if compressible else H
                 self._factor(A, BT, 0.5 * partner.tangent(x), free, c / dt)
                 self._lu_age, stale, fresh = 1, 0, True
+                if rule is not None:
+                    rule.refreshed()
             delta = self._lu.solve(-np.concatenate([R_f, R_s]))
             p[free] += delta[: len(free)]
             x = x + delta[len(free):]
