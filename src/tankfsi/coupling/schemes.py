@@ -16,8 +16,11 @@ and the structure's u^{n+1}; the fuel velocity update follows (Eq. (31)).
 
   solved by Newton on (p, x); the LU of the block Jacobian (`coupling.linear`, D86) is kept
   across steps and refreshed when convergence slows (the Jacobian changes only with the mesh
-  and the shell tangent), at the start of a step when the last one exhausted it (D89); the
-  residuals between refreshes assemble the shell forces without the tangent (D87).
+  and the shell tangent), at the start of a step when the last one exhausted it (D89; in 3D,
+  where a factorization costs ~60 iterations, by the cost-aware rule of `coupling.refresh`,
+  D138); the predictor is the last step's mean acceleration (D135), and the Newton stops at
+  the residual's round-off floor (D136); the residuals between refreshes assemble the shell
+  forces without the tangent (D87).
   The structure equation is taken at mid-step, the mean of Eq. (17) at t^n and t^{n+1}
   (decision D41): the fuel pressure p^{n+1/2} balances the mean wall acceleration
   (v^{n+1} - v^n)/dt of Eq. (28b), so loading the t^{n+1} equation with it would give the
@@ -41,6 +44,7 @@ from ..shells.newton import newton
 from ..registry import registrar
 from .interface import WettedInterface
 from .linear import coupled_factorization
+from .refresh import CostRefresh
 
 SCHEMES: dict[str, type] = {}
 
@@ -67,9 +71,12 @@ class CouplingOptions:
     max_iterations: int = 25
     refresh_after: int = 8  # iterations with an old LU before it is refreshed
     refresh_steps: int = 10  # steps that refresh at their start once an LU did not last (D89)
+    round_off_floor: float = 1e-6  # accepted error where a fresh LU cannot reduce it (D136)
     slow_contraction: float = 0.7  # refresh the LU when an iteration reduces the error less
     # (an LU of the block Jacobian costs more than ~10 iterations with an old one: measured
     # on the no-baffle case, 200 steps: 3.95 s CPU reusing, 4.95 s refreshing after 4)
+    refresh: str = "d89"  # when to refactor: 'd89' (the rules above) or 'cost' (D138)
+    factorization_cost: float = 13.0  # a factorization in iterations, for 'cost' (D138)
     linear_solver: str = "block-lu"  # `coupling.linear.COUPLED_SOLVERS` (D92)
     pressure_method: str = "lu-cg"  # `fuel.pressure.PRECONDITIONERS`, for the Schur path
 
@@ -166,6 +173,9 @@ class SemiImplicit(_Scheme):
         self._lu, self._last_stale = None, 0
         self._lu_age = 0  # steps begun with the kept LU
         self._every_step = 0  # steps left that refresh the LU at their start (D89)
+        opt = self.options
+        self._rule = CostRefresh(opt.factorization_cost, opt.max_iterations) \
+            if opt.refresh == "cost" else None
 
     def solve(self, pred: Prediction) -> CoupledSolution:
         fuel, partner, opt = self.fuel, self.partner, self.options
@@ -196,28 +206,44 @@ class SemiImplicit(_Scheme):
         # refresh before the first iteration rather than after `refresh_after` of them when the
         # last step needed as many iterations with its LU as the in-step rule allows, or while
         # LUs do not last a step (D89)
-        start_refresh = self._last_stale >= opt.refresh_after or self._every_step > 0
-        self._every_step = max(self._every_step - 1, 0)
-        stale = opt.refresh_after if start_refresh else 0
+        rule = self._rule  # D138, else the rules of D89
+        if rule is None:
+            start_refresh = self._last_stale >= opt.refresh_after or self._every_step > 0
+            self._every_step = max(self._every_step - 1, 0)
+        else:
+            start_refresh = rule.at_start()
+        stale = opt.refresh_after if start_refresh and rule is None else 0
         self._lu_age += 1
-        last = math.inf
+        last, fresh = math.inf, False
         for it in range(1, opt.max_iterations + 1):
             error = max(np.linalg.norm(R_f) / ref_f, np.linalg.norm(R_s) / ref_s)
             if not np.isfinite(error):
                 raise CouplingDiverged("non-finite residual in the coupled pressure-structure "
                                        "solve")
-            if error <= opt.tolerance:
+            slow = error > opt.slow_contraction * last
+            if error <= opt.tolerance or (fresh and slow and error <= opt.round_off_floor):
+                # the second test: an iteration with the Jacobian of its own iterate did not
+                # reduce the residual, i.e. it is at its round-off floor (D136)
                 self._last_stale = stale
+                if rule is not None:
+                    rule.end_step(stale)
                 return CoupledSolution(p, x, it - 1, self.factorizations)
-            if (self._lu is None or stale >= opt.refresh_after
-                    or error > opt.slow_contraction * last):
+            fresh = False
+            if rule is not None:
+                refresh = self._lu is None or (it == 1 and start_refresh) or (
+                    it > 1 and rule.in_step(stale, error, last, opt.tolerance))
+            else:
+                refresh = self._lu is None or stale >= opt.refresh_after or slow
+            if refresh:
                 if self._lu is not None and it > 1 and self._lu_age <= 2:
                     # an LU from the last step is exhausted in this one: the Jacobian changes
                     # faster than an LU pays; refresh at the start of the next steps
                     self._every_step = opt.refresh_steps
                 A = H + sp.diags(mass) if compressible else H
                 self._factor(A, BT, 0.5 * partner.tangent(x), free, c / dt)
-                self._lu_age, stale = 1, 0
+                self._lu_age, stale, fresh = 1, 0, True
+                if rule is not None:
+                    rule.refreshed()
             delta = self._lu.solve(-np.concatenate([R_f, R_s]))
             p[free] += delta[: len(free)]
             x = x + delta[len(free):]
