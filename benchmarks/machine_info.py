@@ -34,27 +34,22 @@ def machine_line() -> str:
     return f"{cpu_name()}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
-def best_of(fun, repeats: int = 50) -> tuple[float, float]:
-    """(best, median) wall time of fun() in ms after one warm-up call."""
+def best_of(fun, repeats: int = 50, clock=time.perf_counter) -> tuple[float, float]:
+    """(best, median) time of fun() in ms after one warm-up call, by `clock` (wall time by
+    default)."""
     fun()
     times = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         fun()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return 1e3 * min(times), 1e3 * float(np.median(times))
 
 
 def best_cpu_of(fun, repeats: int = 50) -> tuple[float, float]:
     """(best, median) CPU time of the calling thread for fun() in ms after one warm-up call:
     what the other jobs of a loaded machine do not add to (a wall time they do)."""
-    fun()
-    times = []
-    for _ in range(repeats):
-        t0 = time.thread_time()
-        fun()
-        times.append(time.thread_time() - t0)
-    return 1e3 * min(times), 1e3 * float(np.median(times))
+    return best_of(fun, repeats, time.thread_time)
 
 
 def extract(ref: str, into: Path, root: Path = Path(__file__).resolve().parents[1]) -> Path:
