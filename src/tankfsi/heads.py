@@ -89,18 +89,15 @@ class Head:
         w = np.where(crown, d - rc * (1 - np.cos(t)), rk * np.cos(t))
         return r, w
 
-    def _tangent(self, tau: float) -> tuple[float, float]:
-        """(dr/d tau, dw/d tau)."""
-        R, t, q = self.radius, 0.5 * math.pi * tau, 0.5 * math.pi
+    def _tangent(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(dr/d tau, dw/d tau) at the parameters tau (array)."""
+        R, t, q = self.radius, 0.5 * math.pi * np.asarray(tau, float), 0.5 * math.pi
         if self.shape == "flat":
-            return R, 0.0
+            return np.full_like(t, R), np.zeros_like(t)
         if self.shape in ("hemispherical", "ellipsoidal"):
-            return q * R * math.cos(t), -q * self.depth * math.sin(t)
-        rho = self.crown_radius if t <= self.knuckle_angle else self.knuckle_radius
-        return q * rho * math.cos(t), -q * rho * math.sin(t)
-
-    def _speed(self, tau: float) -> float:
-        return math.hypot(*self._tangent(tau))
+            return q * R * np.cos(t), -q * self.depth * np.sin(t)
+        rho = np.where(t <= self.knuckle_angle, self.crown_radius, self.knuckle_radius)
+        return q * rho * np.cos(t), -q * rho * np.sin(t)
 
     @cached_property
     def _arc_table(self) -> tuple[np.ndarray, np.ndarray]:
@@ -112,7 +109,7 @@ class Head:
         x, wts = np.polynomial.legendre.leggauss(8)
         a, b = tau[:-1, None], tau[1:, None]
         nodes = 0.5 * (a + b) + 0.5 * (b - a) * x
-        speed = np.vectorize(self._speed)(nodes)
+        speed = np.hypot(*self._tangent(nodes))
         pieces = 0.5 * (b - a)[:, 0] * (speed @ wts)
         return tau, np.concatenate([[0.0], np.cumsum(pieces)])
 
@@ -147,7 +144,7 @@ class Head:
 
         def integrand(tau: float) -> float:
             r = self._curve(np.array([tau]))[0][0]
-            return -math.pi * r * r * self._tangent(tau)[1]
+            return -math.pi * r * r * float(self._tangent(np.array([tau]))[1][0])
 
         breaks = [2 * self.knuckle_angle / math.pi] if self.shape == "torispherical" else None
         return quad(integrand, 0.0, 1.0, points=breaks, epsabs=0.0, epsrel=1e-10, limit=200)[0]
