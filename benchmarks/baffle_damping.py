@@ -553,14 +553,19 @@ def prescribed_replay(case, record: dict, parts, dt: float, end_time: float,
             "cells": len(mesh.cells), "steps": steps, "wall_s": time.perf_counter() - start}
 
 
-def cmd_record(args) -> dict:
+def _coupled_case(args):
+    """The case file with the command's baffle thickness and (optional) element size."""
     from tankfsi.case import load_case
 
     case = load_case(args.case)
-    update = {"element_size": args.h} if args.h else {}
-    case = case.model_copy(update={
+    numerics = {"element_size": args.h} if args.h else {}
+    return case.model_copy(update={
         "baffles": case.baffles.model_copy(update={"thickness": args.thickness}),
-        "numerics": case.numerics.model_copy(update=update)})
+        "numerics": case.numerics.model_copy(update=numerics)})
+
+
+def cmd_record(args) -> dict:
+    case = _coupled_case(args)
     rec = record_coupled(case, args.end_time, args.progress)
     peak_work = float(rec["work"].max())
     out = {"case": args.case, "h": case.numerics.element_size, "thickness": args.thickness,
@@ -625,13 +630,7 @@ def cmd_prescribed(args) -> dict:
 
 
 def cmd_replay(args) -> dict:
-    from tankfsi.case import load_case
-
-    case = load_case(args.case)
-    numerics = {"element_size": args.h} if args.h else {}
-    case = case.model_copy(update={
-        "baffles": case.baffles.model_copy(update={"thickness": args.thickness}),
-        "numerics": case.numerics.model_copy(update=numerics)})
+    case = _coupled_case(args)
     r = coupled_replay(case, args.end_time)
     c, f = np.array(r["coupled_loss"]), np.array(r["fuel_alone_loss"])
     out = {"case": args.case, "thickness": args.thickness, "h": case.numerics.element_size,

@@ -102,16 +102,17 @@ def test_free_surface_reaching_a_dry_baffle_stops_the_run():
     radius) reaches its lower face, the time loop stops with a message naming the baffle; the
     surface inside the hole may rise higher."""
     from tankfsi.model import build_model
-    from tankfsi.timeloop import RunDiverged, check_dry_baffles
+    from tankfsi.timeloop import RunDiverged, dry_baffle_check
 
     model = build_model(load_case(DRY_CASE, ["baffles.items.0.height=0.65"]))
-    check_dry_baffles(model, 0.0)
+    check_dry_baffles = dry_baffle_check(model)
+    check_dry_baffles(0.0)
     x = model.fuel.state.points
     surface = model.fuel_mesh.boundary_nodes("free_surface")
     inside = surface[x[surface, 0] < 0.09]
     x[inside, 1] = 0.66  # inside the hole: no contact
-    check_dry_baffles(model, 0.0)
+    check_dry_baffles(0.0)
     under = surface[np.argmin(np.abs(x[surface, 0] - 0.15))]
     x[under, 1] = 0.6486  # the lower face is at 0.65 - 0.0015 m
     with pytest.raises(RunDiverged, match="dry baffle 1 at 0.65 m.*D141"):
-        check_dry_baffles(model, 0.001)
+        check_dry_baffles(0.001)

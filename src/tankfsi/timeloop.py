@@ -107,20 +107,26 @@ def check_state(model: Model, t: float) -> None:
                                              f"{np.abs(u).max():.3g} m > D/4 = {limit:.3g} m"))
 
 
-def check_dry_baffles(model: Model, t: float) -> None:
-    """A dry baffle (D141) has no fuel on it: stop if the free surface under it (r at least its
-    hole radius) rises to its lower face, which the model does not handle."""
-    geo = model.case.geometry()
-    if model.space.dim != 2 or not geo.dry_baffles():
-        return
-    x = model.fuel.state.points[model.fuel_mesh.boundary_nodes("free_surface")]
-    for k, b in geo.dry_baffles():
-        under = x[x[:, 0] >= b.hole_radius, 1]
-        if len(under) and under.max() >= b.height - 0.5 * b.thickness:
-            raise RunDiverged(f"the run stopped at t = {t:.6g} s: the free surface rose to "
-                              f"z = {under.max():.4g} m, the lower face of dry baffle {k} at "
-                              f"{b.height:g} m; fuel reaching a baffle above the surface is "
-                              "not modelled (D141): lower fuel.fill_height or raise the baffle")
+def dry_baffle_check(model: Model) -> Callable[[float], None]:
+    """A check of the dry baffles (D141) after a step: they have no fuel on them, so stop if
+    the free surface under one (r at least its hole radius) rises to its lower face, which the
+    model does not handle. The baffles and the surface nodes are looked up once."""
+    dry = model.case.geometry().dry_baffles() if model.space.dim == 2 else []
+    surface = model.fuel_mesh.boundary_nodes("free_surface") if dry else None
+
+    def check(t: float) -> None:
+        if not dry:
+            return
+        x = model.fuel.state.points[surface]
+        for k, b in dry:
+            under = x[x[:, 0] >= b.hole_radius, 1]
+            if len(under) and under.max() >= b.height - 0.5 * b.thickness:
+                raise RunDiverged(f"the run stopped at t = {t:.6g} s: the free surface rose to "
+                                  f"z = {under.max():.4g} m, the lower face of dry baffle {k} "
+                                  f"at {b.height:g} m; fuel reaching a baffle above the "
+                                  "surface is not modelled (D141): lower fuel.fill_height or "
+                                  "raise the baffle")
+    return check
 
 
 def run_steps(model: Model, end_time: float, stops: list[float],
@@ -128,6 +134,7 @@ def run_steps(model: Model, end_time: float, stops: list[float],
               ) -> None:
     """Advance to `end_time`, landing on every time in `stops`; `on_step` after each step."""
     pending = sorted(t for t in stops if t > model.fuel.state.t) + [end_time]
+    check_dry_baffles = dry_baffle_check(model)
     while model.fuel.state.t < end_time * (1 - 1e-12) and not should_stop():
         while pending and pending[0] <= model.fuel.state.t * (1 + 1e-12):
             pending.pop(0)
@@ -143,5 +150,5 @@ def run_steps(model: Model, end_time: float, stops: list[float],
         except (ConvergenceError, FloatingPointError, np.linalg.LinAlgError) as err:
             raise RunDiverged(divergence_message(model, t + dt, str(err))) from None
         check_state(model, info.t)
-        check_dry_baffles(model, info.t)
+        check_dry_baffles(info.t)
         on_step(info)
