@@ -195,7 +195,7 @@ def test_closed_spheroid_membrane_stresses(aspect):
         k = int(np.argmin(np.abs(mid[:, 1] - head.depth)))
         equator.append(st.hoop["mid"][k] * T / (P * R1))
     expected = 1 - aspect**2 / 2
-    assert equator == pytest.approx([expected] * 3, rel=1e-2, abs=2e-3)
+    assert equator == pytest.approx([expected] * 3, rel=1e-2)
 
 
 def test_hemisphere_cylinder_junction_against_the_edge_solution():
@@ -229,13 +229,13 @@ def test_hemisphere_cylinder_junction_against_the_edge_solution():
 # -- static equilibrium of a domed tank --------------------------------------------------------
 
 
-@pytest.mark.parametrize("model, tol", [("linear", 1e-6), ("nonlinear", 1e-3)])
+@pytest.mark.parametrize("model, tol", [("linear", 1e-6), ("nonlinear", 2e-4)])
 def test_domed_tank_hydrostatic_reaction(tmp_path, model, tol):
     """10 g hydrostatic fuel load on a hemispherical-bottom tank: the supports' vertical
     reaction (internal forces at the supported DOFs) equals the weight in the frame of the
     fuel (rho a V of the fuel mesh) and of the shell: 1e-6 for the linear model; the follower
     load of the nonlinear model acts on the deformed tank, whose wetted volume is larger by
-    ~5e-5 (wall bulge), so 1e-3 there."""
+    ~5e-5 (wall bulge: measured 4.5e-5), so 2e-4 there."""
     from tankfsi.analyses.static import static_analysis
     from tankfsi.runfolder import RunFolder
 
@@ -334,7 +334,7 @@ def test_domed_3d_static_against_the_axisymmetric_model(tmp_path):
     a, b = out["3d"], out["axisymmetric"]
     for s in (a, b):  # the follower load on the bulged wall: ~5e-5 (see above)
         assert s["support_reaction_z_n"] == pytest.approx(
-            s["fuel_weight_in_frame_n"] + s["shell_weight_in_frame_n"], rel=1e-3)
+            s["fuel_weight_in_frame_n"] + s["shell_weight_in_frame_n"], rel=2e-4)
     assert a["bottom_centre_deflection_m"] == pytest.approx(b["bottom_centre_deflection_m"],
                                                             rel=3e-2)
     assert a["bottom_centre_von_mises_pa"]["mid"] == pytest.approx(

@@ -207,10 +207,16 @@ def attach_3d(points: np.ndarray, disc_quads: np.ndarray, layout: Layout, radii:
     levels[:, 1:][new] = len(points) + np.arange(int(new.sum()))
     points = np.vstack([points, swept[new]])
     local = np.searchsorted(disc, disc_quads)
-    depth = np.where(inner[local].all(axis=1), m + n_b, m)
-    hexes = [np.concatenate([levels[local[q], l], levels[local[q], l + 1]])
-             for q in range(len(local)) for l in range(depth[q])]
-    return _merge(points, np.array(hexes), first_new=len(points) - int(new.sum()), tol=tol)
+    in_core = inner[local].all(axis=1)
+    hexes = [_swept(levels[local[in_core]]), _swept(levels[local[~in_core]][:, :, : m + 1])]
+    return _merge(points, np.vstack(hexes), first_new=len(points) - int(new.sum()), tol=tol)
+
+
+def _swept(levels: np.ndarray) -> np.ndarray:
+    """Hexahedra between consecutive levels of quads: `levels` (quads, 4, levels) node ids ->
+    (quads x (levels - 1), 8), the quad at level l then at l + 1."""
+    below, above = levels[:, :, :-1], levels[:, :, 1:]
+    return np.concatenate([below, above], axis=1).transpose(0, 2, 1).reshape(-1, 8)
 
 
 def _merge(points, cells, first_new, tol):
