@@ -89,7 +89,7 @@ def test_the_dimension_lives_in_the_space_and_the_kernels():
         rel = p.relative_to(SRC).as_posix()
         if rel in allowed or rel in shell_element or rel.startswith(kernel_dirs):
             continue
-        if rel in ("mesh/axisymmetric.py", "mesh/cartesian3d.py"):
+        if rel in ("mesh/axisymmetric.py", "mesh/cartesian3d.py", "mesh/remesh.py"):
             continue  # the meshers read gmsh's (x, y, z) node array, each for its own space
         for k, line in enumerate(p.read_text().splitlines(), 1):
             if pattern.search(line):

@@ -56,9 +56,9 @@ def test_distribution_figures(tmp_path):
 def test_flow_stages_figure_with_baffle_nodes(tmp_path):
     points, cells = _mesh_with_a_baffle()
     v = np.c_[-points[:, 0], 2 * points[:, 1] - 0.9]  # any smooth field
-    stages = [(t, points, (k + 1) * v) for k, t in enumerate([0.012, 0.024, 0.036])]
+    stages = [(t, points, (k + 1) * v, cells) for k, t in enumerate([0.012, 0.024, 0.036])]
     shell = [np.array([[[0.1, 0.45], [0.2, 0.45]], [[0.2, 0.0], [0.2, 1.0]]])] * 3
-    path = flow_stages_figure(stages, cells, shell, 0.2, 0.9, tmp_path / "flow.png")
+    path = flow_stages_figure(stages, shell, 0.2, 0.9, tmp_path / "flow.png")
     assert _is_png(path)
 
 

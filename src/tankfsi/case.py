@@ -235,6 +235,19 @@ class Numerics(Section):
     smoothing: Literal["courant", "every_step", "never"] = Field(
         "courant", description="when to smooth the ALE mesh ('courant' = paper, Eq. (38))"
     )
+    remeshing: Literal["auto", "never"] = Field(
+        "auto", description="when smoothing cannot keep the fuel mesh valid, mesh the fuel "
+        "domain anew and transfer the solution (D125): 'auto' = when the min scaled Jacobian "
+        "falls below remesh_quality or a step would fold the mesh (axisymmetric model; the "
+        "3D model stops as before), 'never' = stop with the fold")
+    remesh_quality: float = Field(
+        0.4, gt=0, lt=1, description="min scaled Jacobian of the fuel mesh under which "
+        "'auto' remeshes, - (D126)")
+    remesh_every: int = Field(
+        0, ge=0, description="also remesh after every N ALE smoothing events (0: off)")
+    remesh_times: list[Annotated[float, Field(ge=0)]] = Field(
+        [], description="remesh at the end of the first step reaching each of these times, s "
+        "(forced remeshing: checks and diagnostics)")
     coupling: Literal["semi-implicit", "staggered"] = Field(
         "semi-implicit", description="FSI coupling; 'staggered' = the paper's Figure 3"
     )

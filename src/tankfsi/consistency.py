@@ -242,6 +242,22 @@ def _numerics(case: Case) -> list[Problem]:
         out.append(("numerics.pressure_solver", "cholesky", "needs the optional scikit-sparse "
                     "package (CHOLMOD): apt-get install libsuitesparse-dev, then pip install "
                     "scikit-sparse; or use 'auto', 'lu-cg' or 'amg-cg'"))
+    return out + _remeshing(case)
+
+
+def _remeshing(case: Case) -> list[Problem]:
+    """Forced remeshing needs the axisymmetric remesher (D125) and times inside the run."""
+    n, out = case.numerics, []
+    forced = [("numerics.remesh_every", n.remesh_every)] if n.remesh_every else []
+    forced += [("numerics.remesh_times", n.remesh_times)] if n.remesh_times else []
+    if case.model == "3d":
+        out += [(name, value, "remeshing is written for the axisymmetric model only (D125): "
+                 "remove it or set model = 'axisymmetric'") for name, value in forced]
+    if n.remeshing == "never":
+        out += [(name, value, "remeshing = 'never' forbids it: set numerics.remeshing = "
+                 "'auto' or remove it") for name, value in forced]
+    out += [("numerics.remesh_times", t, f"must lie in (0, end_time = {n.end_time} s)")
+            for t in n.remesh_times if not 0 < t < n.end_time]
     return out
 
 

@@ -58,14 +58,22 @@ class FigureData:
         self.shell_z = space.height(shell.points)
         self.fuel_bottom = _meridian_nodes(fuel, "bottom", space.radius)
         self.fuel_wall = _meridian_nodes(fuel, "wall", space.height)
-        self.fuel_r, self.fuel_z = space.radius(fuel.points), space.height(fuel.points)
-        self.fuel_points = fuel.points
+        # where the pressures are drawn: the wetted nodes' initial positions
+        self.fuel_bottom_r = space.radius(fuel.points[self.fuel_bottom])
+        self.fuel_wall_z = space.height(fuel.points[self.fuel_wall])
         self.free_surface = fuel.facets_of("free_surface")
         self.shell_parts = {name: shell.element_part == tag for name, tag in shell.parts.items()}
         end = case.numerics.end_time
         self.flow_times = [end * k / FLOW_STAGES for k in range(1, FLOW_STAGES + 1)]
         self.t, self.stress, self.pressure = [], [], []
-        self.flow: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+        # (t, fuel node positions, velocities, deformed shell, fuel cells of that mesh)
+        self.flow: list[tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def remap_fuel(self, to_new: np.ndarray, mesh) -> None:
+        """After a remesh (D125): the wetted nodes' new numbers and the new cells (the flow
+        stages recorded before keep the cells of their own mesh)."""
+        self.fuel_bottom, self.fuel_wall = to_new[self.fuel_bottom], to_new[self.fuel_wall]
+        self.free_surface, self.fuel_cells = to_new[self.free_surface], mesh.cells
 
     def record(self, model, stress: np.ndarray) -> None:
         """stress: the surface von Mises at the element corners `stress_index` (into the
@@ -79,30 +87,39 @@ class FigureData:
         st = model.fuel.state
         if at_any(st.t, self.flow_times):
             shell = self.structure.deformed_coordinates(model.partner.state.u)
-            self.flow.append((st.t, st.points.copy(), st.v.copy(), shell))
+            self.flow.append((st.t, st.points.copy(), st.v.copy(), shell, self.fuel_cells))
 
     # -- checkpoints ----------------------------------------------------------------------------
 
     def state(self) -> dict[str, np.ndarray]:
         n_stress, n_pressure = len(self.stress_index), len(self.fuel_bottom) + len(self.fuel_wall)
-        n_fuel = self.fuel_points.shape
-        n_shell = self.structure.reference_coordinates.shape
+        dim, n_shell = self.space.dim, self.structure.reference_coordinates.shape
+        corners = self.fuel_cells.shape[1]
 
         def stack(arrays, shape):
             return np.stack(arrays) if arrays else np.zeros((0, *shape))
 
+        def joined(k, shape):  # the stages' meshes may differ (remeshing): concatenated
+            return np.concatenate([f[k] for f in self.flow]) if self.flow else np.zeros(shape)
+
         return {"fig_t": np.asarray(self.t), "fig_stress": stack(self.stress, (n_stress,)),
                 "fig_pressure": stack(self.pressure, (n_pressure,)),
                 "fig_flow_t": np.array([f[0] for f in self.flow], float),
-                "fig_flow_points": stack([f[1] for f in self.flow], n_fuel),
-                "fig_flow_v": stack([f[2] for f in self.flow], n_fuel),
-                "fig_flow_shell": stack([f[3] for f in self.flow], n_shell)}
+                "fig_flow_nodes": np.array([len(f[1]) for f in self.flow], np.int64),
+                "fig_flow_cell_counts": np.array([len(f[4]) for f in self.flow], np.int64),
+                "fig_flow_points": joined(1, (0, dim)), "fig_flow_v": joined(2, (0, dim)),
+                "fig_flow_shell": stack([f[3] for f in self.flow], n_shell),
+                "fig_flow_cells": joined(4, (0, corners)).astype(np.int64)}
 
     def restore(self, data: dict) -> None:
         self.t = data["fig_t"].tolist()
         self.stress, self.pressure = list(data["fig_stress"]), list(data["fig_pressure"])
-        self.flow = list(zip(data["fig_flow_t"].tolist(), data["fig_flow_points"],
-                             data["fig_flow_v"], data["fig_flow_shell"]))
+        nodes = np.cumsum(data["fig_flow_nodes"])[:-1]
+        cells = np.cumsum(data["fig_flow_cell_counts"])[:-1]
+        self.flow = list(zip(data["fig_flow_t"].tolist(),
+                             np.split(data["fig_flow_points"], nodes),
+                             np.split(data["fig_flow_v"], nodes), data["fig_flow_shell"],
+                             np.split(data["fig_flow_cells"], cells)))
 
     # -- figures --------------------------------------------------------------------------------
 
@@ -136,7 +153,7 @@ class FigureData:
             "effective_stress_Pa", out_dir / "stress_distribution.png",
             "effective stress at max / min bottom-centre stress (cf. the paper's Figure 8)"),
             bottom_wall_figure(
-            self.fuel_r[self.fuel_bottom], self.fuel_z[self.fuel_wall],
+            self.fuel_bottom_r, self.fuel_wall_z,
             [(k, t, pressure[i, :nf], pressure[i, nf:]) for k, t, i in picks],
             "pressure_Pa", out_dir / "pressure_distribution.png",
             "fuel pressure on the wetted bottom and wall (cf. the paper's Figure 9)",
@@ -158,16 +175,16 @@ class FigureData:
             from .plots import flow_stages_figure
 
             return flow_stages_figure(
-                [(t, x, v) for t, x, v, _ in self.flow], self.fuel_cells,
-                [shell for *_, shell in self.flow], self.radius,
-                max(float(x[:, 1].max()) for _, x, _, _ in self.flow),
+                [(t, x, v, cells) for t, x, v, _, cells in self.flow],
+                [shell for _, _, _, shell, _ in self.flow], self.radius,
+                max(float(x[:, 1].max()) for _, x, *_ in self.flow),
                 out_dir / "flow_profiles.png", title + " (cf. the paper's Figures 10, 11)")
         from .plots3d import surface_stages_figure
 
-        return surface_stages_figure([(t, x) for t, x, _, _ in self.flow], self.free_surface,
+        return surface_stages_figure([(t, x) for t, x, *_ in self.flow], self.free_surface,
                                      self.fill_height, self.radius,
                                      out_dir / "free_surface_stages.png", title,
-                                     [shell for *_, shell in self.flow],
+                                     [shell for _, _, _, shell, _ in self.flow],
                                      self.structure.reference_coordinates, self.shell_parts)
 
     def _baffle_peaks(self, stress: np.ndarray):

@@ -7,7 +7,9 @@ scheme; its consistent initial state, and its state for checkpoints (D45).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
+import json
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -27,6 +29,21 @@ from .structure_models import build_structure
 
 
 @dataclass
+class RemeshLog:
+    """What the run's remeshes (D125) leave for the steps after them and for restarts."""
+
+    events: list[dict] = field(default_factory=list)  # one per remesh (accepted or not)
+    origin: np.ndarray | None = None  # each node's node of the first mesh (-1: a new node)
+    node_map: np.ndarray | None = None  # each first-mesh node's node now (kept, else nearest)
+    smoothing_since: int = 0  # ALE smoothing events since the last remesh (remesh_every)
+    reference_quality: float = 1.0  # min scaled Jacobian just after the last remesh
+
+    @property
+    def count(self) -> int:
+        return sum(bool(e["accepted"]) for e in self.events)
+
+
+@dataclass
 class Model:
     case: Case
     fuel_mesh: FuelMesh
@@ -39,6 +56,7 @@ class Model:
     scheme: object  # a registered coupling scheme (`coupling.schemes.SCHEMES`)
     structure: Structure
     response: str  # what the recorder records of the structure (`responses.RESPONSES`)
+    remeshing: "RemeshLog" = field(default_factory=lambda: RemeshLog())
 
     @property
     def space(self) -> Space:
@@ -73,6 +91,41 @@ def build_model(case: Case) -> Model:
     return model
 
 
+def replace_fuel_mesh(model: Model, mesh: FuelMesh, kept: np.ndarray) -> None:
+    """Everything built on the fuel mesh, built again on `mesh` (a remesh of the domain, D125):
+    the ALE motion (continuing the volume target, D127), the fuel solver and its patterns, the
+    wall levels, the wetted interface and the coupling scheme. New node i is old node kept[i]
+    (-1: a new interior node); every wetted node is kept, so the structure partner, its state
+    and the shell mesh's node-to-node pairs stay valid. The fuel state is the caller's."""
+    case = model.case
+    ale = motion_for_case(case, mesh)
+    ale.continue_from(model.ale)
+    wall = CoupledWall(len(mesh.points), mesh.dim)
+    wall.levels = [(t, _kept_rows(v, kept)) for t, v in model.wall.levels]
+    fuel = solver_for_case(case, mesh, ale, wall=wall)
+    fuel.timings = model.fuel.timings
+    interface = model.interface.remapped(kept)
+    old = model.scheme
+    scheme = type(old)(fuel, model.partner, interface, old.options)
+    scheme.factorizations = getattr(old, "factorizations", 0)
+    to_new = np.full(len(model.fuel_mesh.points), -1, dtype=np.int64)
+    to_new[kept[kept >= 0]] = np.flatnonzero(kept >= 0)
+    shell_mesh = dataclasses.replace(model.shell_mesh,
+                                     fuel_nodes=to_new[model.shell_mesh.fuel_nodes])
+    log = model.remeshing
+    origin = np.arange(len(to_new)) if log.origin is None else log.origin
+    log.origin = np.where(kept >= 0, origin[np.maximum(kept, 0)], -1)
+    model.fuel_mesh, model.shell_mesh, model.ale, model.wall = mesh, shell_mesh, ale, wall
+    model.fuel, model.interface, model.scheme = fuel, interface, scheme
+
+
+def _kept_rows(values: np.ndarray, kept: np.ndarray) -> np.ndarray:
+    """Nodal rows on the new nodes: a kept node's own, zero on new nodes (wall values)."""
+    out = np.zeros((len(kept),) + values.shape[1:])
+    out[kept >= 0] = values[kept[kept >= 0]]
+    return out
+
+
 def initialize(model: Model) -> None:
     """Pressure and structure acceleration in equilibrium at t = 0 (fuel at rest, the load
     just applied): `consistent_initial_state`. The prediction with v = 0 leaves the mesh."""
@@ -94,15 +147,45 @@ def update_target_volume(model: Model) -> None:
 
 def model_state(model: Model) -> dict[str, np.ndarray]:
     """Everything the next steps depend on (checkpoint): the fuel's t, x, v^n, v^{n-1}, p;
-    the structure's u, v, a; the wall velocities of the last two levels."""
+    the structure's u, v, a; the wall velocities of the last two levels; after a remesh, the
+    current fuel mesh and the remesh log (D125)."""
     st = model.fuel.state
     times, velocities = zip(*model.wall.levels)
     out = {"fuel_t": st.t, "fuel_points": st.points, "fuel_v": st.v, "fuel_v_prev": st.v_prev,
            "fuel_p": st.p, "wall_t": np.array(times), "wall_v": np.stack(velocities)}
-    return out | {f"structure_{k}": v for k, v in model.partner.snapshot().items()}
+    return out | _remesh_state(model) | {f"structure_{k}": v
+                                         for k, v in model.partner.snapshot().items()}
+
+
+def _remesh_state(model: Model) -> dict[str, np.ndarray]:
+    log, mesh = model.remeshing, model.fuel_mesh
+    if not log.events:
+        return {}
+    out = {"remesh_events": json.dumps(log.events),
+           "remesh_smoothing_since": log.smoothing_since,
+           "remesh_reference_quality": log.reference_quality}
+    if log.origin is not None:  # a remesh was accepted: the mesh is not the first one
+        out |= {"remesh_origin": log.origin, "remesh_node_map": log.node_map,
+                "remesh_points": mesh.points, "remesh_cells": mesh.cells,
+                "remesh_facets": mesh.facets, "remesh_facet_tags": mesh.facet_tags}
+    return out
 
 
 def restore_state(model: Model, data: dict) -> None:
+    """The state of `model_state` on a model built from its case (a restart): a remeshed
+    fuel mesh is rebuilt first (`replace_fuel_mesh` from the first mesh)."""
+    if "remesh_cells" in data:
+        first = model.fuel_mesh
+        mesh = FuelMesh(data["remesh_points"].copy(), data["remesh_cells"].copy(),
+                        data["remesh_facets"].copy(), data["remesh_facet_tags"].copy(),
+                        dict(first.tags), first.space)
+        replace_fuel_mesh(model, mesh, data["remesh_origin"])
+        model.remeshing.node_map = data["remesh_node_map"].copy()
+    if "remesh_events" in data:
+        log = model.remeshing
+        log.events = json.loads(str(data["remesh_events"]))
+        log.smoothing_since = int(data["remesh_smoothing_since"])
+        log.reference_quality = float(data["remesh_reference_quality"])
     model.fuel.state = FuelState(float(data["fuel_t"]), data["fuel_points"].copy(),
                                  data["fuel_v"].copy(), data["fuel_v_prev"].copy(),
                                  data["fuel_p"].copy())

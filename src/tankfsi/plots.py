@@ -210,22 +210,22 @@ def _grid_velocity(points: np.ndarray, cells: np.ndarray, v: np.ndarray, radius:
     return r, z, comps[0], comps[1]
 
 
-def flow_stages_figure(stages: list[tuple[float, np.ndarray, np.ndarray]], cells: np.ndarray,
+def flow_stages_figure(stages: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]],
                        shell: list[np.ndarray], radius: float, height: float, path: Path,
                        title: str = "", n_r: int = 9) -> Path:
     """Figures 10/11: velocity vectors in the meridian, mirrored about the axis, one panel per
-    stage (t, fuel node positions, fuel velocity), with the deformed shell segments of each
+    stage (t, fuel node positions, fuel velocity, fuel cells of the stage's mesh), with the deformed shell segments of each
     stage (`shell[i]`: (n_elements, 2, 2) coordinates; baffles and walls) drawn. One arrow
     scale and colour scale for all panels (the flow slows down with time), set by the 98th
     percentile of the grid speeds so that the jets at baffle edges do not hide the bulk flow
     (faster arrows keep their direction but are clipped to that length; the colour saturates)."""
-    grids = [_grid_velocity(x, cells, v, radius, height, n_r) for _, x, v in stages]
+    grids = [_grid_velocity(x, cells, v, radius, height, n_r) for _, x, v, cells in stages]
     speeds = np.concatenate([np.hypot(vr, vz).ravel() for _, _, vr, vz in grids])
     speeds = speeds[np.isfinite(speeds)]
     speed_max = max(float(np.percentile(speeds, 98)) if len(speeds) else 0.0, 1e-12)
     fig, axes = _figure(2.3 * len(stages) + 1.2, 5.6, 1, len(stages), sharey=True)
     norm = matplotlib.colors.Normalize(0.0, speed_max)
-    for ax, (t, _, _), (r, z, vr, vz), segments in zip(axes[0], stages, grids, shell):
+    for ax, (t, *_), (r, z, vr, vz), segments in zip(axes[0], stages, grids, shell):
         speed = np.hypot(vr, vz)
         clip = np.minimum(1.0, speed_max / np.maximum(speed, 1e-300))
         # the meridian and its mirror image (a full-tank section), one artist each for the

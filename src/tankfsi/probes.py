@@ -76,6 +76,11 @@ class TankProbes:
         self.lateral = [] if space.axisymmetric else [
             (c, name) for c, name in enumerate(space.coordinates) if c != space.vertical]
 
+    def remap_fuel(self, to_new: np.ndarray) -> None:
+        """After a remesh (D125): to_new[i] is old fuel node i's new node."""
+        self.fuel_bottom_centre, self.surface_centre = (
+            int(to_new[self.fuel_bottom_centre]), int(to_new[self.surface_centre]))
+
     @property
     def stress_nodes(self) -> np.ndarray:
         """The shell nodes whose nodal stress `sample` reads."""
@@ -138,6 +143,9 @@ class SloshProbes:
         self.facets = fuel.facets[np.isin(fuel.facet_tags, wetted)]
         self.baffles = []
 
+    def remap_fuel(self, to_new: np.ndarray) -> None:
+        self.wall_nodes, self.facets = list(to_new[self.wall_nodes]), to_new[self.facets]
+
     columns = (["free_surface_wall_elevation_m", "free_surface_wall_opposite_elevation_m"]
                + [f"fuel_force_{c}_N" for c in "xyz"] + [f"fuel_moment_{c}_N_m" for c in "xyz"])
 
@@ -189,6 +197,8 @@ class FuelProbes:
 
     columns = ["time_s", "bottom_centre_pressure_Pa", "fuel_volume_m3", "free_surface_centre_z_m"]
 
+    remap_fuel = TankProbes.remap_fuel
+
     def sample(self, model, vm_nodal=None) -> dict[str, float]:
         fuel = model.fuel.state
         return {"time_s": fuel.t, "bottom_centre_pressure_Pa": fuel.p[self.fuel_bottom_centre],
@@ -209,7 +219,8 @@ class UserProbes:
     """`output.probes` of the case: extra history columns at user points (decision D47).
 
     A fuel probe follows the fuel mesh node nearest to its position at t = 0 (an ALE node that
-    moves little: the mesh follows the fuel); a shell probe reads the shell node nearest to its
+    moves little: the mesh follows the fuel; after a remesh the new node nearest to it); a
+    shell probe reads the shell node nearest to its
     position. Columns (c: the space's co-ordinates, r and z in the axisymmetric model):
     `<name>_pressure_Pa`, `<name>_velocity_<c>_m_s`, `<name>_displacement_<c>_m`,
     `<name>_effective_stress_Pa`.
@@ -232,6 +243,10 @@ class UserProbes:
     @property
     def columns(self) -> list[str]:
         return [f"{p.name}_{s}" for p, _ in self.probes for s in self.suffixes[p.kind]]
+
+    def remap_fuel(self, to_new: np.ndarray) -> None:
+        self.probes = [(p, int(to_new[node]) if p.kind.startswith("fuel") else node)
+                       for p, node in self.probes]
 
     @property
     def stress_nodes(self) -> np.ndarray:
@@ -267,6 +282,11 @@ class ProbeSet:
     @property
     def columns(self) -> list[str]:
         return [c for part in self.parts for c in part.columns]
+
+    def remap_fuel(self, to_new: np.ndarray) -> None:
+        """After a remesh (D125): every part's fuel nodes follow to the new mesh."""
+        for part in self.parts:
+            part.remap_fuel(to_new)
 
     @property
     def stress_nodes(self) -> np.ndarray:

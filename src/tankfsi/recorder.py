@@ -6,6 +6,8 @@
   shell in one mesh: `displacement` (fuel mesh / shell, warp by vector), `velocity`,
   `pressure` (fuel), `effective_stress` (shell surface von Mises);
 - `checkpoints/step_<n>.npz` every `checkpoint_every` steps (restart);
+- after a remesh (D125): its line in run.log, a new mesh in fields.xdmf for the snapshots
+  after it, the probes on the new nodes; the remeshes in `summary.json`;
 - at the end (also after a divergence): `summary.json` and `plots/`: the time histories
   (Figures 7, 12) and, for shell runs, the distributions of `FigureData` (Figures 8, 9, 13)
   and the flow profiles at five stages (Figures 10, 11).
@@ -76,6 +78,8 @@ class Recorder:
 
     def _resume(self, data: dict) -> None:
         restore_state(self.model, data)
+        if self.model.remeshing.node_map is not None:  # the probes built on the first mesh
+            self._follow(self.model.remeshing.node_map)
         reset_caches(self.model)
         t = self.model.fuel.state.t
         self.steps, self.dts = int(data["rec_steps"]), list(data["rec_dts"])
@@ -111,6 +115,18 @@ class Recorder:
         if progress is not None:
             progress(info, self)
 
+    def on_remesh(self, event, to_new) -> None:
+        """A remesh between steps (`timeloop.run_steps`); to_new: each old node's new node,
+        None if the new mesh was not kept."""
+        self.folder.log(event.describe())
+        if to_new is not None:
+            self._follow(to_new)
+            self.series.new_mesh(*self._series_mesh(), index=self.model.remeshing.count)
+
+    def _follow(self, to_new) -> None:
+        self.probes.remap_fuel(to_new)
+        self.response.remap_fuel(to_new, self.model.fuel_mesh)
+
     def _record(self) -> None:
         self.history.write(self.response.sample(self.probes))
         if at_any(self.model.fuel.state.t, self.snapshots):
@@ -118,15 +134,19 @@ class Recorder:
 
     # -- fields ---------------------------------------------------------------------------------
 
-    def _series(self, resume_until: float | None = None) -> XdmfSeries:
+    def _series_mesh(self):
+        """Points, cell blocks and cell data of the fields' mesh: fuel and shell in one."""
         m = self.model
         fuel, shell, space = m.fuel_mesh, m.shell_mesh, m.space
         points = np.vstack([fuel.points, shell.points])
         blocks = [(space.cell_type, fuel.cells),
                   (space.facet_type, shell.elements + len(fuel.points))]
         part = np.r_[np.zeros(len(fuel.cells), np.int32), shell.element_part.astype(np.int32)]
-        return XdmfSeries(self.folder.file("fields.xdmf"), points, blocks, {"part": part},
-                          resume_until)
+        return points, blocks, {"part": part}
+
+    def _series(self, resume_until: float | None = None) -> XdmfSeries:
+        return XdmfSeries(self.folder.file("fields.xdmf"), *self._series_mesh(), resume_until,
+                          mesh_index=self.model.remeshing.count)
 
     def _snapshot(self) -> None:
         m = self.model
@@ -159,9 +179,12 @@ class Recorder:
                            "dt_min_s": min(self.dts, default=0.0),
                            "dt_max_s": max(self.dts, default=0.0),
                            "smoothing_events": self.smoothing,
+                           "remeshes": self.model.remeshing.count,
                            "coupling_iterations": self.iterations,
                            "coupling": self.case.numerics.coupling,
                            "wall_time_s": wall_time}}
+        if self.model.remeshing.events:
+            summary["remeshing"] = self.model.remeshing.events
         self.folder.write_text("summary.json", json.dumps(summary, indent=1, default=float))
         if self.case.output.plots and len(history["time_s"]) > 2:
             self.response.figures(history, self.folder)

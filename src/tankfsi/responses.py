@@ -83,6 +83,10 @@ class ShellResponse:
     def after_step(self) -> None:
         self.figure_data.after_step(self.model)
 
+    def remap_fuel(self, to_new: np.ndarray, mesh) -> None:
+        """After a remesh (D125); the probes follow through the recorder's ProbeSet."""
+        self.figure_data.remap_fuel(to_new, mesh)
+
     def shell_fields(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Shell node displacement and velocity (n, dim) and surface von Mises (n,)."""
         m = self.model
@@ -157,6 +161,9 @@ class FuelResponse:
 
     def sample(self, probe_set) -> dict[str, float]:
         return probe_set.sample(self.model)
+
+    def remap_fuel(self, to_new: np.ndarray, mesh) -> None:
+        """Nothing to follow: the stages are 3D, which does not remesh (D125)."""
 
     def after_step(self) -> None:
         st = self.model.fuel.state

@@ -9,7 +9,9 @@ One step t^n -> t^{n+1}:
      scheme ('semi-implicit' together, 'staggered' one after the other);
   4. structure update (Eq. (18)) and wall velocity v_wall^{n+1} = T v_s^{n+1} (Eq. (26a));
   5. fuel velocity v^{n+1} (Eq. (31));
-  6. records, snapshots, checkpoints, divergence checks.
+  6. divergence checks; a remesh if the mesh needs one (`remeshing`, D125-D126: after a step
+     whose mesh quality fell too low, or before retaking a step that would fold the mesh);
+     records, snapshots, checkpoints.
 No physics lives here: the loop calls the fuel, ALE, shell and coupling modules.
 """
 
@@ -24,7 +26,9 @@ from .ale import MeshInversionError
 from .case import Case
 from .coupling.schemes import CouplingDiverged
 from .fuel import TimeStepContext, time_step
+from .mesh.remesh import RemeshError
 from .model import Model, update_target_volume
+from .remeshing import RemeshEvent, RemeshRule, remesh_model
 from .shells import ConvergenceError
 
 
@@ -110,14 +114,18 @@ def check_state(model: Model, t: float) -> None:
 def dry_baffle_check(model: Model) -> Callable[[float], None]:
     """A check of the dry baffles (D141) after a step: they have no fuel on them, so stop if
     the free surface under one (r at least its hole radius) rises to its lower face, which the
-    model does not handle. The baffles and the surface nodes are looked up once."""
+    model does not handle. The baffles are looked up once, the surface nodes once per mesh."""
     dry = model.case.geometry().dry_baffles() if model.space.dim == 2 else []
-    surface = model.fuel_mesh.boundary_nodes("free_surface") if dry else None
+    surface: dict[int, np.ndarray] = {}
 
     def check(t: float) -> None:
         if not dry:
             return
-        x = model.fuel.state.points[surface]
+        mesh = model.fuel_mesh
+        if id(mesh) not in surface:  # the first mesh, or a remeshed one
+            surface.clear()
+            surface[id(mesh)] = mesh.boundary_nodes("free_surface")
+        x = model.fuel.state.points[surface[id(mesh)]]
         for k, b in dry:
             under = x[x[:, 0] >= b.hole_radius, 1]
             if len(under) and under.max() >= b.height - 0.5 * b.thickness:
@@ -129,12 +137,18 @@ def dry_baffle_check(model: Model) -> Callable[[float], None]:
     return check
 
 
+OnRemesh = Callable[[RemeshEvent, "np.ndarray | None"], None]
+
+
 def run_steps(model: Model, end_time: float, stops: list[float],
-              on_step: Callable[[StepInfo], None], should_stop: Callable[[], bool] = lambda: False
-              ) -> None:
-    """Advance to `end_time`, landing on every time in `stops`; `on_step` after each step."""
+              on_step: Callable[[StepInfo], None], should_stop: Callable[[], bool] = lambda: False,
+              on_remesh: OnRemesh = lambda event, to_new: None) -> None:
+    """Advance to `end_time`, landing on every time in `stops`; `on_step` after each step,
+    `on_remesh` after each remesh (before the `on_step` of its step)."""
     pending = sorted(t for t in stops if t > model.fuel.state.t) + [end_time]
     check_dry_baffles = dry_baffle_check(model)
+    rule = RemeshRule(model)
+    refolded_at = None  # the time of a step retaken on a new mesh after it would fold
     while model.fuel.state.t < end_time * (1 - 1e-12) and not should_stop():
         while pending and pending[0] <= model.fuel.state.t * (1 + 1e-12):
             pending.pop(0)
@@ -145,10 +159,25 @@ def run_steps(model: Model, end_time: float, stops: list[float],
         except CouplingDiverged as err:
             raise RunDiverged(divergence_message(model, t + dt, str(err))) from None
         except MeshInversionError as err:
+            if rule.enabled and refolded_at != t:  # remesh the state of t, take the step again
+                refolded_at = t
+                _remesh(model, "inversion", on_remesh)
+                continue
             raise RunDiverged(divergence_message(model, t + dt, f"the fuel mesh is about to "
                                                  f"invert ({err})")) from None
         except (ConvergenceError, FloatingPointError, np.linalg.LinAlgError) as err:
             raise RunDiverged(divergence_message(model, t + dt, str(err))) from None
         check_state(model, info.t)
         check_dry_baffles(info.t)
+        cause = rule.after_step(model, info.t, info.smoothed, info.min_scaled_jacobian)
+        if cause:
+            _remesh(model, cause, on_remesh)
         on_step(info)
+
+
+def _remesh(model: Model, cause: str, on_remesh: OnRemesh) -> None:
+    try:
+        event, to_new = remesh_model(model, cause)
+    except (RemeshError, ValueError) as err:
+        raise RunDiverged(divergence_message(model, model.fuel.state.t, str(err))) from None
+    on_remesh(event, to_new)

@@ -149,6 +149,17 @@ class ALEMotion:
         self._shifted[self.roles.surface_shifted] = True
         self.smoothing_events = 0
 
+    def continue_from(self, previous: "ALEMotion") -> None:
+        """The motion of a remeshed domain (D127): the fuel volume target (Eq. (36)), the
+        quality the smoothing keeps (its D33 trigger, a fraction of the first mesh's quality)
+        and the count of smoothing events go on from the previous mesh's motion, so that the
+        volume does not drift and the smoothing works before the next remesh is due (an
+        unstructured mesh starts near 0.5, and 0.6 of that is below the remesh floor); the
+        reference of the smoothing (Eq. (35)) and of the Eq. (38) trigger is the new mesh."""
+        self.initial_volume, self.target_volume = previous.initial_volume, previous.target_volume
+        self.initial_quality = previous.initial_quality
+        self.smoothing_events = previous.smoothing_events
+
     # ------------------------------------------------------------------------------------------
 
     def critical_time_step(self, points: np.ndarray) -> float:

@@ -27,7 +27,8 @@ def run_analysis(case: Case, folder: RunFolder, progress=None, checkpoint_every:
         folder.log(f"continuing to t = {case.numerics.end_time} s")
     try:
         run_steps(model, case.numerics.end_time, recorder.stop_times(),
-                  lambda info: recorder.after_step(info, progress))
+                  lambda info: recorder.after_step(info, progress),
+                  on_remesh=recorder.on_remesh)
     except RunDiverged as err:
         recorder.finish("diverged", str(err), time.perf_counter() - started)
         raise

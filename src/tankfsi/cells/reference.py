@@ -42,11 +42,12 @@ def gauss_legendre_2() -> tuple[np.ndarray, np.ndarray]:
     return np.array([-g, g]), np.array([1.0, 1.0])
 
 
-def tensor_lagrange(corners: np.ndarray, edges: np.ndarray) -> ReferenceElement:
-    """Multilinear element with nodes at `corners` (+-1 co-ordinates) and a 2^dim Gauss rule;
-    quadrature points ordered with the first co-ordinate fastest."""
+def tensor_lagrange(corners: np.ndarray, edges: np.ndarray, points: int = 2) -> ReferenceElement:
+    """Multilinear element with nodes at `corners` (+-1 co-ordinates) and a points^dim Gauss
+    rule (2: the solver's; more for transfers between meshes); quadrature points ordered with
+    the first co-ordinate fastest."""
     dim = corners.shape[1]
-    x, w = gauss_legendre_2()
+    x, w = gauss_legendre_2() if points == 2 else np.polynomial.legendre.leggauss(points)
     xi = np.array([p[::-1] for p in itertools.product(x, repeat=dim)])
     wq = np.array([math.prod(p) for p in itertools.product(w, repeat=dim)])
     s = 1.0 + xi[:, None, :] * corners[None, :, :]  # (nq, n, dim): 1 + xi_j xi_a,j
@@ -65,10 +66,11 @@ def line2() -> ReferenceElement:
 
 
 @functools.cache
-def quad4() -> ReferenceElement:
-    """Bilinear quadrilateral, nodes counter-clockwise from (-1, -1); 2 x 2 Gauss points."""
+def quad4(points: int = 2) -> ReferenceElement:
+    """Bilinear quadrilateral, nodes counter-clockwise from (-1, -1); points x points Gauss
+    points (2 by default)."""
     corners = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
-    return tensor_lagrange(corners, np.array([[0, 1], [1, 2], [2, 3], [3, 0]]))
+    return tensor_lagrange(corners, np.array([[0, 1], [1, 2], [2, 3], [3, 0]]), points)
 
 
 @functools.cache

@@ -56,6 +56,17 @@ class WettedInterface:
         """No structure equation: every wall at rest in the tank frame (the rigid tank)."""
         return cls(sp.csr_matrix((len(fuel.points) * fuel.dim, 0)), fuel.dim)
 
+    def remapped(self, kept: np.ndarray) -> "WettedInterface":
+        """The interface on a remeshed fuel domain (D125): new node i is old node kept[i]
+        (every wetted node is kept), -1 for a new interior node, which no wall moves."""
+        dim = self.dim
+        rows = np.flatnonzero(kept >= 0)
+        old = (kept[rows][:, None] * dim + np.arange(dim)).ravel()
+        new = (rows[:, None] * dim + np.arange(dim)).ravel()
+        select = sp.csr_matrix((np.ones(len(new)), (new, old)),
+                               shape=(len(kept) * dim, self.T.shape[0]))
+        return WettedInterface((select @ self.T).tocsr(), dim)
+
     def wall_velocity(self, v_s: np.ndarray) -> np.ndarray:
         return (self.T @ v_s).reshape(-1, self.dim)
 

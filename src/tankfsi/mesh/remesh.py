@@ -8,7 +8,12 @@ cells tile the same polygon (the fuel volume is the same to round-off). gmsh mes
 interior: the outer boundary (bottom, wall, free surface, axis) is one curve loop of straight
 two-node lines, each baffle slit an embedded chain of two-node lines; Frontal-Delaunay
 triangles with Blossom recombination into quads (all quads on the paper meshes; gmsh's
-quad-frontal algorithm left triangles), node sizes from the boundary spacing. The slit nodes
+quad-frontal algorithm left triangles), node sizes from the boundary spacing. Recombination
+sometimes leaves a triangle or a poor quad: other algorithms and sizes are then tried
+(`ATTEMPTS`). Sizes from the old mesh's interior cells (a gmsh size callback) were tried and
+dropped: they refine the mesh at every remesh (1.2-1.3x the nodes each time) and make gmsh
+leave triangles far more often; the boundary's spacing does not change from remesh to remesh,
+so neither does the node count. The slit nodes
 are then split again (the upper copy for the cells above the baffle's current mid-surface).
 """
 
@@ -20,6 +25,7 @@ import gmsh
 import numpy as np
 
 from .axisymmetric import _counter_clockwise, _orient_facets, _read_nodes_and_quads, gmsh_session
+from ..cells.measures import min_scaled_jacobian
 from .core import FuelMesh
 
 
@@ -40,9 +46,9 @@ def remesh_fuel(mesh: FuelMesh, points: np.ndarray) -> tuple[FuelMesh, np.ndarra
     loop = _loop(rep[mesh.facets[outer]])
     slits = [rep[mesh.facets[mesh.facet_tags == tag]] for tag in sorted(slit_tags)]
     size = _node_spacing(x, mesh.facets)
-    with gmsh_session():
-        new_x, cells, gmsh_of = _mesh_domain(x, loop, slits, size)
-    kept = _match_nodes(new_x, x, np.unique(np.concatenate([loop] + [s.ravel() for s in slits])))
+    boundary = np.unique(np.concatenate([loop] + [s.ravel() for s in slits]))
+    new_x, cells = _mesh_with_fallback(x, loop, slits, size)
+    kept = _match_nodes(new_x, x, boundary)
     old_to_new = np.full(len(x), -1, dtype=np.int64)
     old_to_new[kept[kept >= 0]] = np.flatnonzero(kept >= 0)
     cells = _counter_clockwise(new_x, cells)
@@ -87,7 +93,34 @@ def _node_spacing(x: np.ndarray, facets: np.ndarray) -> np.ndarray:
     return np.divide(total, count, out=np.zeros(len(x)), where=count > 0)
 
 
-def _mesh_domain(x, loop, slits, size):
+def _mesh_with_fallback(x, loop, slits, size):
+    """gmsh's recombination can leave a triangle or make a poor quad: ATTEMPTS (2D algorithm,
+    factor on the boundary sizes) are tried in turn until one gives a min scaled Jacobian of
+    GOOD_QUALITY; else the best all-quad one."""
+    best, failure = None, None
+    for algorithm, factor in ATTEMPTS:
+        with gmsh_session():
+            try:
+                new_x, cells, _ = _mesh_domain(x, loop, slits, factor * size, algorithm)
+            except RemeshError as err:
+                failure = err
+                continue
+        quality = min_scaled_jacobian("quad", new_x, _counter_clockwise(new_x, cells))[0]
+        if best is None or quality > best[0]:
+            best = (quality, new_x, cells)
+        if quality >= GOOD_QUALITY:
+            break
+    if best is None:
+        raise failure
+    return best[1], best[2]
+
+
+# Frontal-Delaunay (6), Delaunay (5), MeshAdapt (1); sizes x 1, 0.9, 1.1 of the boundary's
+ATTEMPTS = ((6, 1.0), (5, 1.0), (6, 0.9), (5, 0.9), (6, 1.1), (5, 1.1), (1, 1.0))
+GOOD_QUALITY = 0.5  # what gmsh makes of these domains most of the time (D142)
+
+
+def _mesh_domain(x, loop, slits, size, algorithm: int):
     """gmsh: points at the boundary nodes, a two-node line per facet, the slits embedded."""
     geo = gmsh.model.geo
     point = {}
@@ -109,10 +142,17 @@ def _mesh_domain(x, loop, slits, size):
     if embedded:
         gmsh.model.mesh.embed(1, embedded, 2, surface)
     gmsh.model.mesh.setRecombine(2, surface)
-    with _options(MESH_OPTIONS):
+    with _options(MESH_OPTIONS | {"Mesh.Algorithm": algorithm}):
         gmsh.model.mesh.generate(2)
-    if any(t != 3 for t in gmsh.model.mesh.getElements(2)[0]):
-        raise RemeshError("gmsh left triangles in the recombined fuel mesh")
+    types, _, nodes = gmsh.model.mesh.getElements(2)
+    if any(t != 3 for t in types):
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        xyz = dict(zip(tags.tolist(), coords.reshape(-1, 3)[:, :2].tolist()))
+        corners = [np.mean([xyz[n] for n in tri], axis=0) for t, conn in zip(types, nodes)
+                   if t == 2 for tri in conn.reshape(-1, 3).tolist()]
+        raise RemeshError(f"gmsh (2D algorithm {algorithm}) left {len(corners)} triangles in "
+                          f"the recombined fuel mesh, the first at (r, z) = "
+                          f"({corners[0][0]:.4g}, {corners[0][1]:.4g}) m")
     new_x, cells, _ = _read_nodes_and_quads()
     return new_x, cells, point
 

@@ -1,0 +1,163 @@
+"""Remeshing in the run (issue 13): when the ALE smoothing of Section 3.2 can no longer keep
+the fuel mesh valid, the fuel domain is meshed anew and the solution goes on on the new mesh.
+
+One remesh, between two steps (the state of t^n, D125):
+  1. a new all-quad mesh of the current domain that keeps every boundary node
+     (`mesh.remesh.remesh_fuel`, D142), so the wetted nodes still meet the shell nodes;
+  2. everything built on the fuel mesh built again (`model.replace_fuel_mesh`: ALE motion,
+     fuel solver and its fixed sparsity patterns, wall levels, interface, coupling scheme);
+  3. v^n and v^{n-1} by the L2 projection onto the new Q1 space, then projected divergence
+     free with the pressure operator of Eq. (A9) (`fuel.transfer`), p^{n-1/2} by the L2
+     projection (D128);
+  4. the event logged: time, cause, quality, kinetic energy and volume before and after.
+When (`RemeshRule`, D126): the min scaled Jacobian of a step's mesh below
+`numerics.remesh_quality` (and below 0.8 of its value just after the last remesh, so that a
+domain that cannot be meshed better is not remeshed every step), a step that would fold the
+mesh (the step is then taken again on the new mesh), every `remesh_every` smoothing events, or
+at `remesh_times`. A remesh for quality that does not give a better mesh is not kept, nor one
+gmsh could not make all of quadrilaterals (the run goes on with its mesh and tries again below
+0.8 of its quality; only a step that would fold stops the run if no mesh can be made).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .cells.measures import min_scaled_jacobian
+from .energy import fuel_kinetic_energy
+from .fuel import FuelState
+from .fuel.transfer import project_divergence_free, project_l2
+from .mesh.remesh import RemeshError, remesh_fuel
+from .model import Model, replace_fuel_mesh
+
+log = logging.getLogger("tankfsi.remeshing")
+
+HYSTERESIS = 0.8  # a quality remesh needs the mesh below this fraction of its last remesh's
+
+
+@dataclass
+class RemeshEvent:
+    t: float  # s
+    cause: str  # 'quality', 'inversion', 'every', 'forced'
+    accepted: bool
+    quality_before: float  # min scaled Jacobian, -
+    quality_after: float
+    kinetic_energy_before: float  # J
+    kinetic_energy_after: float
+    volume_before: float  # m^3
+    volume_after: float
+    nodes_before: int
+    nodes_after: int
+
+    def describe(self) -> str:
+        what = "remeshed" if self.accepted else (
+            "remesh not kept (no better mesh)" if self.nodes_after else "remeshing failed "
+            "(gmsh; the mesh is kept)")
+        return (f"t = {self.t:.6g} s: {what} ({self.cause}): min scaled Jacobian "
+                f"{self.quality_before:.3f} -> {self.quality_after:.3f}, nodes "
+                f"{self.nodes_before} -> {self.nodes_after}, kinetic energy "
+                f"{self.kinetic_energy_before:.6g} -> {self.kinetic_energy_after:.6g} J, volume "
+                f"{self.volume_before:.12g} -> {self.volume_after:.12g} m^3")
+
+
+class RemeshRule:
+    """When to remesh (module docstring); its memory is the model's `RemeshLog`."""
+
+    def __init__(self, model: Model):
+        n = model.case.numerics
+        self.enabled = n.remeshing == "auto" and model.space.axisymmetric
+        self.floor, self.every = n.remesh_quality, n.remesh_every
+        self.pending = sorted(t for t in n.remesh_times if t > model.fuel.state.t)
+
+    def after_step(self, model: Model, t: float, smoothed: bool, quality: float) -> str:
+        """'' or the cause of a remesh after the step that ended at t."""
+        if not self.enabled:
+            return ""
+        log_ = model.remeshing
+        log_.smoothing_since += int(smoothed)
+        if self.pending and t >= self.pending[0] * (1 - 1e-12):
+            while self.pending and t >= self.pending[0] * (1 - 1e-12):
+                self.pending.pop(0)
+            return "forced"
+        if self.every and log_.smoothing_since >= self.every:
+            return "every"
+        if quality < min(self.floor, HYSTERESIS * log_.reference_quality):
+            return "quality"
+        return ""
+
+
+def remesh_model(model: Model, cause: str) -> tuple[RemeshEvent, np.ndarray | None]:
+    """Remesh the model's fuel domain at its current state (module docstring). Returns the
+    event and, if the new mesh is kept, each old node's new node (its own where kept, else
+    the nearest: probes follow it)."""
+    old_mesh, st, ale = model.fuel_mesh, model.fuel.state, model.ale
+    before = (ale.measure(st.points).min_scaled_jacobian, fuel_kinetic_energy(model.fuel),
+              ale.volume(st.points))
+    log_ = model.remeshing
+    log_.smoothing_since = 0
+    try:
+        mesh, kept = remesh_fuel(old_mesh, st.points)
+    except RemeshError as err:
+        if cause == "inversion":  # the step cannot go on without a new mesh
+            raise RemeshError(f"remeshing at t = {st.t:.6g} s ({cause}) failed: {err}") from None
+        log.warning("remeshing at t = %.6g s (%s) failed, the mesh is kept: %s", st.t, cause, err)
+        mesh, kept = None, None
+    quality = _quality(mesh) if mesh is not None else 0.0
+    keep = mesh is not None and (cause != "quality" or quality > before[0])
+    nodes_after = len(mesh.points) if mesh is not None else 0
+    event = RemeshEvent(st.t, cause, keep, before[0], quality, before[1], before[1], before[2],
+                        before[2], len(old_mesh.points), nodes_after)
+    if not keep:
+        log_.reference_quality = before[0]
+        log_.events.append(asdict(event))
+        return event, None
+    t_prev = model.wall.levels[0][0]
+    replace_fuel_mesh(model, mesh, kept)
+    transfer_state(model, old_mesh.cells, st, kept, t_prev)
+    to_new = _old_to_new(kept, st.points, mesh.points)
+    log_.node_map = to_new if log_.node_map is None else to_new[log_.node_map]
+    log_.reference_quality = quality
+    event.kinetic_energy_after = fuel_kinetic_energy(model.fuel)
+    event.volume_after = model.ale.volume(model.fuel.state.points)
+    log_.events.append(asdict(event))
+    log.info(event.describe())
+    return event, to_new
+
+
+def _quality(mesh) -> float:
+    """The min scaled Jacobian of a mesh at its own positions (the ALE monitor's measure)."""
+    cells = np.ascontiguousarray(mesh.cells, dtype=np.int64)
+    return min_scaled_jacobian(mesh.space.cell_type, mesh.points, cells)[0]
+
+
+def transfer_state(model: Model, old_cells: np.ndarray, old: FuelState, kept: np.ndarray,
+                   t_prev: float) -> None:
+    """The fuel state of t^n on the model's new mesh (D128): v^n and v^{n-1} by the L2
+    projection (kept nodes keep their values) and then projected divergence free (with the
+    wall velocities of their levels), p^{n-1/2} by the L2 projection; the nodes at the new
+    mesh's own positions."""
+    fuel = model.fuel
+    mesh = fuel.mesh
+    x = mesh.points
+
+    def moved(values):
+        return project_l2(old.points, old_cells, values, x, mesh.cells, kept, mesh.space)
+
+    fuel.state = FuelState(old.t, x.copy(), moved(old.v), moved(old.v_prev), moved(old.p))
+    v = project_divergence_free(fuel, fuel.state.v, old.t)
+    v_prev = project_divergence_free(fuel, fuel.state.v_prev, t_prev)
+    fuel.state = FuelState(old.t, x.copy(), v, v_prev, fuel.state.p)
+
+
+def _old_to_new(kept: np.ndarray, old_points: np.ndarray, new_points: np.ndarray) -> np.ndarray:
+    """Each old node's new node: the same node where kept, else the nearest new node."""
+    to_new = np.full(len(old_points), -1, dtype=np.int64)
+    to_new[kept[kept >= 0]] = np.flatnonzero(kept >= 0)
+    lost = np.flatnonzero(to_new < 0)
+    if len(lost):
+        to_new[lost] = cKDTree(new_points).query(old_points[lost])[1]
+    return to_new
