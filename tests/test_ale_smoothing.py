@@ -243,3 +243,29 @@ def test_smoothing_that_would_fold_is_rejected(caplog):
     assert np.array_equal(update.points, moved)
     assert update.min_scaled_jacobian == pytest.approx(0.677, abs=1e-3)
     assert "would fold" in caplog.records[-1].getMessage()
+
+
+@pytest.mark.parametrize("mode", ["never", "courant"])
+def test_collapsing_corner_cell_is_refused(mode):
+    """D160: the 2D contact node sliding down the no-slip wall (D43) onto the wall node below
+    it squeezes the corner cell flat without folding it (its scaled Jacobian stays ~0.5), and
+    the smoothing cannot move either node, so before the collapse monitor the adaptive step
+    fell with the cell's height (h = 0.0025 m one-baffle run: 4e-5 s to 2e-8 s). Every
+    accepted mesh keeps h of Eq. (37) above collapse_limit = 0.05 x the initial one; the
+    refused one names the corner cell, which is not folded."""
+    mesh = paper_mesh("no_baffle", element_size=0.025, edge_grading=0.5)
+    ale = ALEMotion(mesh, numerics(smoothing=mode))
+    contact = int(np.intersect1d(mesh.boundary_nodes("wall"),
+                                 mesh.boundary_nodes("free_surface"))[0])
+    x, dt = mesh.points.copy(), 1e-3
+    v = np.zeros_like(x)
+    v[contact, 1] = -0.5  # m/s: a cell height of 12.5 mm in 25 steps
+    with pytest.raises(MeshInversionError, match="collapsing") as info:
+        for _ in range(100):
+            update = ale.step(x, v, dt)
+            assert ale.measure(update.points).h_min > 0.05 * ale.initial_h_min
+            x = update.points
+    err = info.value
+    assert contact in mesh.cells[err.cell]
+    assert err.scaled_jacobian > ale.inversion_limit
+    assert np.array_equal(err.last_good_points, x)

@@ -7,8 +7,9 @@ One call of `ALEMotion.step` per time step:
 (S2-1) boundary nodes: tangential averaging along their boundary curve, Eq. (34);
 (S2-2) interior nodes: averaging, Eq. (35); (S2-1)/(S2-2) repeat until Eq. (39) (D31, D34);
        the free surface is shifted to restore the initial fuel volume, Eq. (36);
-       mesh velocity v_hat = (x^F - x^c)/dt; the quality monitor refuses a mesh about to fold.
-Decisions D30-D36 in docs/decisions.md.
+       mesh velocity v_hat = (x^F - x^c)/dt; the quality monitor refuses a mesh about to fold
+       (D35) or with a cell collapsing without folding (D160).
+Decisions D30-D36, D160 in docs/decisions.md.
 """
 
 from __future__ import annotations
@@ -117,6 +118,11 @@ class ALEMotion:
     quality_trigger: also smooth when the min scaled Jacobian falls below this fraction of its
         initial value (1 for our rectangular cells) (D33; 0 = off).
     inversion_limit: refuse a mesh whose min scaled Jacobian is at or below it (D35).
+    collapse_limit: refuse a mesh whose h of Eq. (37) (smallest distance between two nodes of
+        a cell) is at or below this fraction of the initial mesh's, after smoothing (D160): a
+        cell squeezed between two nodes that the smoothing does not move (the 2D sliding
+        contact node reaching the wall node below it, D43) keeps its shape and its scaled
+        Jacobian while its height, and with it the adaptive time step, goes to zero.
     max_iterations: cap of the Gauss-Seidel iterations (D34).
     """
 
@@ -124,7 +130,7 @@ class ALEMotion:
                  sound_speed: float = DEFAULT_SOUND_SPEED, *, smoother: str = "direct",
                  smoothing_form: str = "displacement", weighting: str = "inverse_distance",
                  quality_trigger: float = 0.6, inversion_limit: float = 0.05,
-                 max_iterations: int = 50, boundary_curve: str = "cubic",
+                 collapse_limit: float = 0.05, max_iterations: int = 50, boundary_curve: str = "cubic",
                  max_smoothing_courant: float | None = None, surface_spacing: str = "chord"):
         self.measures = measures_for(mesh.space.cell_type)
         self.vertical = mesh.space.vertical
@@ -134,13 +140,15 @@ class ALEMotion:
         self.signal_speed = sound_speed + numerics.peak_flow_velocity  # c + u of Eq. (37)
         self.quality_trigger = quality_trigger
         self.inversion_limit = inversion_limit
+        self.collapse_limit = collapse_limit
         self.max_smoothing_courant = max_smoothing_courant
         initial = np.ascontiguousarray(mesh.points, dtype=float)
         self._columns = column_fractions(self.roles, initial[:, self.vertical])
         self.initial_volume = self.measures.volume(initial, self.cells)
         self.target_volume = self.initial_volume  # Eq. (36); compressible fuel: V0/(1 + p/kappa)
         self.initial_time_step = self.critical_time_step(initial)  # (dt)_ini
-        self.initial_quality = self.measure(initial).min_scaled_jacobian
+        start = self.measure(initial)
+        self.initial_quality, self.initial_h_min = start.min_scaled_jacobian, start.h_min
         self.preset_time_step = numerics.eps_T * self.initial_time_step  # Eq. (38)
         self.smoother = make_smoother(smoother, self.roles, initial, smoothing_form, weighting,
                                       numerics.eps_S, max_iterations, boundary_curve)
@@ -184,6 +192,8 @@ class ALEMotion:
                 self.smoothing_events += 1
         if now.min_scaled_jacobian <= self.inversion_limit:
             raise self._inversion_error(points, x, now, trigger)
+        if now.h_min <= self.collapse_limit * self.initial_h_min:
+            raise self._collapse_error(points, x, now, trigger)
         if smoothed:
             log.info("ALE smoothing (%s): %d iterations, largest shift %.3g m (%.2f local "
                      "cells), volume change corrected %.3g m^3, min scaled Jacobian %.3f",
@@ -283,6 +293,26 @@ class ALEMotion:
             f"{centre[1]:.4g}) m has scaled Jacobian {quality:.3g} <= {self.inversion_limit} "
             f"{how}. The last good mesh is kept (.last_good_points); reduce the time step, "
             f"enable smoothing or refine the mesh.",
+            points.copy(), x, cell, quality)
+
+
+    def _collapse_error(self, points, x, now, trigger) -> MeshInversionError:
+        c = x[self.cells]
+        k = c.shape[1]
+        d = np.stack([np.linalg.norm(c[:, i] - c[:, j], axis=1)
+                      for i in range(k) for j in range(i + 1, k)], axis=1).min(axis=1)
+        cell = int(np.argmin(d))
+        quality = float(self.measures.mesh_measures(x, self.cells[cell:cell + 1])[0])
+        centre = c[cell].mean(axis=0)
+        how = f"after smoothing ({trigger})" if trigger else f"without smoothing (mode {self.mode})"
+        where = ", ".join(f"{v:.4g}" for v in centre)
+        return MeshInversionError(
+            f"ALE mesh cell {cell} near ({where}) m is collapsing {how}: its shortest node "
+            f"distance is {now.h_min:.3g} m, <= {self.collapse_limit} x the initial mesh's "
+            f"{self.initial_h_min:.3g} m (scaled Jacobian {quality:.3g}); the smoothing does "
+            "not move its nodes apart (e.g. the sliding contact node on the wall node below "
+            "it, D43, D160: make the wall cell under the free surface taller than the surface "
+            "drop, or coarsen the mesh there). The last good mesh is kept (.last_good_points).",
             points.copy(), x, cell, quality)
 
 
