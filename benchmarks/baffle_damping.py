@@ -399,7 +399,8 @@ def record_coupled(case, end_time: float, progress: int = 0) -> dict:
         tip.append(down[edge] if edge is not None else 0.0)
         balance.update(model, g(model.fuel.state.t))
         if progress and len(times) % progress == 0:
-            print(f"  t = {1e3 * times[-1]:.2f} ms, {len(times) - 1} steps, "
+            step = f"dt {info.dt:.3g} s, " if info is not None else ""
+            print(f"  t = {1e3 * times[-1]:.2f} ms, {len(times) - 1} steps, {step}"
                   f"bottom centre {1e3 * centre[-1]:.3f} mm, W_g {balance.work:.3f} J, "
                   f"{step_limits(model)}, {time.perf_counter() - start:.0f} s", flush=True)
 
@@ -439,17 +440,21 @@ def record_coupled(case, end_time: float, progress: int = 0) -> dict:
 
 
 def step_limits(model) -> str:
-    """Where the adaptive step's limits sit: the shortest node distance of a cell (D91) and
-    the largest fuel speed, with their (r, z) in mm."""
+    """Where the adaptive step's limits sit: the shortest node distance of a cell (D91), with
+    its cell's centre (r, z) in mm and the boundary tags of its two nodes (D160), and the
+    largest fuel speed with its (r, z)."""
+    mesh = model.fuel_mesh
     x, v = model.fuel.state.points, model.fuel.state.v
-    c = x[model.fuel_mesh.cells]
+    c = x[mesh.cells]
     pairs = [(0, 1), (1, 2), (2, 3), (3, 0), (0, 2), (1, 3)]
-    d = np.stack([np.linalg.norm(c[:, a] - c[:, b], axis=1) for a, b in pairs], axis=1).min(1)
-    i, speed = int(np.argmin(d)), np.linalg.norm(v, axis=1)
+    d = np.stack([np.linalg.norm(c[:, a] - c[:, b], axis=1) for a, b in pairs], axis=1)
+    i, speed = int(np.argmin(d.min(1))), np.linalg.norm(v, axis=1)
+    ends = [int(mesh.cells[i][k]) for k in pairs[int(np.argmin(d[i]))]]
+    tags = lambda n: "+".join(k for k in mesh.tags if n in mesh.boundary_nodes(k)) or "interior"
     j = int(np.argmax(speed))
     at = lambda y: f"({1e3 * y[0]:.1f}, {1e3 * y[1]:.1f})"
-    return (f"h_min {1e3 * d[i]:.3f} mm at {at(c[i].mean(0))}, "
-            f"|v|max {speed[j]:.2f} m/s at {at(x[j])}")
+    return (f"h_min {1e3 * d[i].min():.3f} mm at {at(c[i].mean(0))} "
+            f"({tags(ends[0])} / {tags(ends[1])}), |v|max {speed[j]:.2f} m/s at {at(x[j])}")
 
 
 def save_record(rec: dict, path: str, meta: dict) -> None:
