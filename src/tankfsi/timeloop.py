@@ -79,7 +79,7 @@ def next_time_step(model: Model, t_next_stop: float) -> float:
     return dt
 
 
-def divergence_message(model: Model, t: float, cause: str) -> str:
+def divergence_message(model: Model, t: float, cause: str, advice: bool = True) -> str:
     """A clear message for a stopped run, with the added-mass ratio for the staggered scheme."""
     case = model.case
     if case.numerics.coupling == "staggered":
@@ -88,6 +88,8 @@ def divergence_message(model: Model, t: float, cause: str) -> str:
                 f"~ {ratio:.3g} (fuel column rho_F H_F over plate rho_S t): the explicit "
                 "scheme is unstable for ratios above 2 (D42) whatever the time step; use "
                 "numerics.coupling = 'semi-implicit'")
+    if not advice:  # the cause says what to change (the mesh monitors, D35, D160)
+        return f"the run stopped at t = {t:.6g} s: {cause}"
     return (f"the run stopped at t = {t:.6g} s: {cause}; reduce numerics.max_dt or refine "
             "the mesh (numerics.element_size)")
 
@@ -164,7 +166,7 @@ def run_steps(model: Model, end_time: float, stops: list[float],
                 _remesh(model, "inversion", on_remesh)
                 continue
             raise RunDiverged(divergence_message(model, t + dt, f"the fuel mesh is about to "
-                                                 f"invert ({err})")) from None
+                                                 f"invert ({err})", advice=False)) from None
         except (ConvergenceError, FloatingPointError, np.linalg.LinAlgError) as err:
             raise RunDiverged(divergence_message(model, t + dt, str(err))) from None
         check_state(model, info.t)

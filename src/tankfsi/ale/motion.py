@@ -130,7 +130,8 @@ class ALEMotion:
                  sound_speed: float = DEFAULT_SOUND_SPEED, *, smoother: str = "direct",
                  smoothing_form: str = "displacement", weighting: str = "inverse_distance",
                  quality_trigger: float = 0.6, inversion_limit: float = 0.05,
-                 collapse_limit: float = 0.05, max_iterations: int = 50, boundary_curve: str = "cubic",
+                 collapse_limit: float = 0.05, max_iterations: int = 50,
+                 boundary_curve: str = "cubic",
                  max_smoothing_courant: float | None = None, surface_spacing: str = "chord"):
         self.measures = measures_for(mesh.space.cell_type)
         self.vertical = mesh.space.vertical
@@ -166,6 +167,7 @@ class ALEMotion:
         reference of the smoothing (Eq. (35)) and of the Eq. (38) trigger is the new mesh."""
         self.initial_volume, self.target_volume = previous.initial_volume, previous.target_volume
         self.initial_quality = previous.initial_quality
+        self.initial_h_min = previous.initial_h_min  # D160's collapse limit: of the first mesh
         self.smoothing_events = previous.smoothing_events
 
     # ------------------------------------------------------------------------------------------
