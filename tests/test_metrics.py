@@ -5,10 +5,12 @@ frequency w_d = w sqrt(1 - zeta^2) and logarithmic decrement delta = 2 pi zeta/s
 (e.g. Clough & Penzien, Dynamics of Structures, Sec. 2-4). Tolerances: frequency 0.5%,
 decrement 2% (sampled signals, 2-7 cycles)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from tankfsi.metrics import response_metrics
+from tankfsi.metrics import find_peaks, response_metrics
 
 
 def _step_response(zeta, f, t, u_static=5e-3):
@@ -51,3 +53,37 @@ def test_undamped_and_degenerate_signals():
     assert flat.peak == 0 and np.isnan(flat.frequency)
     ramp = response_metrics(t, t)  # no oscillation at all
     assert ramp.peak == pytest.approx(0.1) and np.isnan(ramp.log_decrement)
+
+
+def _peak_signals():
+    """Noisy, plateaued (quantized), NaN-holding and short signals, and the shipped paper
+    cases' peak-finder inputs (tests/data/paper_histories.npz: history columns of
+    cases/paper/*.toml whose peaks the run summary and figures look for)."""
+    rng = np.random.default_rng(14)
+    t = np.linspace(0, 0.06, 601)
+    signals = [rng.normal(size=n) for n in (0, 1, 2, 3, 4, 50, 2000)]
+    signals += [np.round(_step_response(0.02, 40.0, t) * 3e3), np.ones(10),
+                np.r_[0, 1, 1, 1, 0, 2, 2, 3, 3, 1, 1, 0], np.r_[0, 1, 1], np.r_[1, 1, 0]]
+    noisy = _step_response(0.01, 45.0, t) + 1e-5 * rng.normal(size=len(t))
+    noisy[[100, 250]] = np.nan
+    signals.append(noisy)
+    data = np.load(Path(__file__).parent / "data" / "paper_histories.npz")
+    signals += [data[k] for k in data.files]
+    return signals
+
+
+def test_find_peaks_equals_scipy():
+    """metrics.find_peaks returns the indices of scipy.signal.find_peaks(x, prominence=...)
+    on every signal and sign, at the prominences the metrics (5%) and others use (D170)."""
+    from scipy.signal import find_peaks as scipy_find_peaks
+
+    count = 0
+    for x in _peak_signals():
+        span = float(np.nanmax(x) - np.nanmin(x)) if len(x) else 0.0
+        for sign in (1.0, -1.0):
+            for fraction in (0.0, 0.01, 0.05, 0.3):
+                expected, _ = scipy_find_peaks(sign * x, prominence=fraction * span)
+                got = find_peaks(sign * x, fraction * span)
+                np.testing.assert_array_equal(got, expected)
+                count += len(expected)
+    assert count > 100  # the signals do have peaks

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import Case
+from .metrics import find_peaks
 
 FLOW_STAGES = 5  # Figures 10 and 11
 
@@ -109,11 +110,9 @@ class FigureData:
     def extreme_steps(self) -> list[tuple[str, int]]:
         """('max', i) of the bottom-centre stress and ('min', j), j the minimum after the first
         peak (prominence 5% of the range, as `metrics`), if the record goes past a peak."""
-        from scipy.signal import find_peaks
-
         s = np.asarray(self.stress)[:, 0]
         i_max = int(np.argmax(s))
-        peaks, _ = find_peaks(s, prominence=0.05 * float(np.ptp(s)))
+        peaks = find_peaks(s, 0.05 * float(np.ptp(s)))
         first = int(peaks[0]) if len(peaks) else i_max
         out = [("max", i_max)]
         if first < len(s) - 1:

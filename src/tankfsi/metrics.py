@@ -11,6 +11,12 @@ Definitions (decision D8 in docs/decisions.md):
 - Eq. (40): zeta_d = ln|A_1 / A_{1+N}| / N with N the number of cycles available after the first
   (the paper's "first peak and the next available N-th peak");
 - the response frequency is 1 / (mean interval between successive maxima).
+
+The peaks are found by `find_peaks` below, the algorithm of `scipy.signal.find_peaks` with
+its `prominence` condition (D170): importing scipy.signal costs 0.5-0.7 s (it loads
+scipy.stats and builds its array-API wrappers; python -X importtime, 2-core Xeon VM), a third
+of a small run's start-up; the NumPy version returns the same indices (tests/test_metrics.py
+compares the two on noisy, plateaued and shipped-case signals).
 """
 
 from __future__ import annotations
@@ -35,10 +41,6 @@ class Response:
 
 def response_metrics(t: np.ndarray, u: np.ndarray, min_prominence: float = 0.05) -> Response:
     """Peak, frequency and logarithmic decrement of the history u(t)."""
-    # imported here: scipy.signal costs 0.5 s at import (it loads scipy.stats; python -X
-    # importtime, 2-core Xeon VM), which every module importing this one paid
-    from scipy.signal import find_peaks
-
     t, u = np.asarray(t, float), np.asarray(u, float)
     i_peak = int(np.argmax(np.abs(u)))
     span = float(u.max() - u.min()) if len(u) else 0.0
@@ -47,8 +49,8 @@ def response_metrics(t: np.ndarray, u: np.ndarray, min_prominence: float = 0.05)
         return Response(float(abs(u[i_peak])) if len(u) else 0.0, float(t[i_peak]) if len(t)
                         else 0.0, nan, nan, nan, 0)
     sign = 1.0 if u[i_peak] >= 0 else -1.0  # measure the oscillation in the dominant direction
-    maxima, _ = find_peaks(sign * u, prominence=min_prominence * span)
-    minima, _ = find_peaks(-sign * u, prominence=min_prominence * span)
+    maxima = find_peaks(sign * u, min_prominence * span)
+    minima = find_peaks(-sign * u, min_prominence * span)
     t_max, u_max = _refine(t, sign * u, maxima)
     _, u_min = _refine(t, sign * u, minima)
     if _starts_at_rest(u):  # a step response from rest: the start is the first trough
@@ -60,6 +62,35 @@ def response_metrics(t: np.ndarray, u: np.ndarray, min_prominence: float = 0.05)
     fit = (float(-np.polyfit(np.arange(len(amplitudes)), np.log(amplitudes), 1)[0])
            if cycles else nan)
     return Response(float(abs(u[i_peak])), float(t[i_peak]), frequency, decrement, fit, cycles)
+
+
+def find_peaks(x: np.ndarray, prominence: float) -> np.ndarray:
+    """Indices of the local maxima of x whose topographic prominence is >= `prominence`:
+    `scipy.signal.find_peaks(x, prominence=prominence)[0]` (D170). A maximum is a run of
+    equal samples [l, r] inside the record (0 < l, r < n - 1) with x[l-1] < x[l] and
+    x[r+1] < x[r], placed at (l + r) // 2; its prominence is x[p] minus the higher of the
+    lowest samples between p and the nearest sample higher than x[p] (or NaN, or the record's
+    end) on each side."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
+    if n < 3:
+        return np.zeros(0, dtype=np.intp)
+    start = np.flatnonzero(np.r_[True, x[1:] != x[:-1]])  # runs of equal samples
+    end = np.r_[start[1:] - 1, n - 1]
+    inside = (start > 0) & (end < n - 1)
+    start, end = start[inside], end[inside]
+    peak = (x[start - 1] < x[start]) & (x[end + 1] < x[end])
+    peaks = (start[peak] + end[peak]) // 2
+    keep = np.zeros(len(peaks), dtype=bool)
+    for i, p in enumerate(peaks):
+        higher = ~(x <= x[p])  # samples that end the search (NaN included, as SciPy's loop)
+        left = np.flatnonzero(higher[:p])
+        right = np.flatnonzero(higher[p + 1:])
+        lo = left[-1] + 1 if len(left) else 0
+        hi = p + 1 + right[0] if len(right) else n
+        base = max(x[lo:p + 1].min(), x[p:hi].min())
+        keep[i] = x[p] - base >= prominence
+    return peaks[keep]
 
 
 def _refine(t: np.ndarray, u: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

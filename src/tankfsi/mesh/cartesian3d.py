@@ -38,7 +38,6 @@ from dataclasses import dataclass
 
 import gmsh
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ..case import CaseError
 from ..consistency import MAX_FUEL_CELLS
@@ -376,6 +375,10 @@ def _dry_parts(geo, fuel, points, to_shell, size):
         top_points = _onto_head(top_points, geo.top, H)
     # the top plate's edge nodes are the wall's top ring
     edge = np.flatnonzero(np.abs(np.hypot(top_points[:, 0], top_points[:, 1]) - R) < TOL * scale)
+    # imported here: scipy.spatial (qhull, distance) costs ~0.15 s at the start of every run,
+    # axisymmetric ones included, for one query of a 3D mesh (python -X importtime, 2-core VM)
+    from scipy.spatial import cKDTree
+
     distance, nearest = cKDTree(points[rings[-1]]).query(top_points[edge])
     if len(edge) != n_ring or distance.max() > TOL * scale:
         raise RuntimeError("top plate and wall do not match (mesh construction bug)")
