@@ -33,6 +33,7 @@ class ShellResponse:
         self.ip_max = {"bottom": 0.0} | {f"baffle{b.k}": 0.0 for b in self.probes.baffles}
         self.figure_data = FigureData(case, model, self.probes)
         self._sampler = None  # the 3D history rows' stresses (D137), built at the first row
+        self._parts = {part: model.shell_mesh.part_elements(part) for part in self.ip_max}
 
     def stop_times(self) -> list[float]:
         return list(self.figure_data.flow_times)
@@ -54,8 +55,7 @@ class ShellResponse:
         return probe_set.sample(m, nodal)
 
     def _ip_elements(self) -> dict[str, np.ndarray]:
-        mesh = self.model.shell_mesh
-        return {part: mesh.part_elements(part) for part in self.ip_max}
+        return self._parts  # looked up once: the shell mesh does not change
 
     def _sample_3d(self, probe_set) -> dict[str, float]:
         m = self.model

@@ -146,7 +146,10 @@ class FuelSolver:
 
     # -- step 4 ---------------------------------------------------------------------------
     def theta(self, pred: Prediction, a_wall: np.ndarray) -> np.ndarray:
-        """Theta of Eq. (A9) on the new mesh for a wall acceleration (n_nodes, dim)."""
+        """Theta of Eq. (A9) on the new mesh for a wall acceleration (n_nodes, dim); zero
+        without one (the coupled schemes' right-hand side b: the wall terms go through B)."""
+        if not a_wall.any():
+            return np.zeros(len(pred.mesh.points))
         fq = pred.facets.subset(self.pboundary.neumann_facets)
         return theta(self.neumann, fq, a_wall, len(pred.mesh.points))
 

@@ -9,6 +9,7 @@ element matrices into `data` in place; no sorting or COO conversion per Newton i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -36,12 +37,14 @@ class DofMap:
     def n_dofs(self) -> int:
         return self.equation.size
 
-    @property
+    @cached_property
     def n_equations(self) -> int:
         return int((self.equation >= 0).sum())
 
-    @property
+    @cached_property
     def free(self) -> np.ndarray:
+        """The free DOFs in equation order, computed once (`restrict`/`expand` run several
+        times per Newton iteration: 11,000 flatnonzero calls in a 600-step run)."""
         return np.flatnonzero(self.equation >= 0)
 
     def element_dofs(self, elements: np.ndarray) -> np.ndarray:
