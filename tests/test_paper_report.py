@@ -49,11 +49,7 @@ def test_study_is_the_papers_grid_on_the_paper_case(tmp_path, cases_dir):
     cases = study_cases(StudyGrid.paper(p), base)
     assert len(cases) == 24 and len({str(c.overrides) for c in cases}) == 24
     paper_case = load_case(cases_dir / "paper" / "no_baffle.toml")
-    # the same case but for the field snapshots, which the study does not write (D171)
-    assert base.output.snapshot_interval == 0.0
-    no_fields = paper_case.output.model_copy(update={"snapshot_interval": 0.0})
-    assert base.model_copy(update={"title": ""}) == paper_case.model_copy(
-        update={"title": "", "output": no_fields})
+    assert base.model_copy(update={"title": ""}) == paper_case.model_copy(update={"title": ""})
     one = [c for c in cases if c.group == "parametric"]
     assert {c.overrides["baffles.heights"][0] for c in one} == {0.1, 0.3, 0.5, 0.7, 0.8, 0.85}
     assert {c.overrides["baffles.hole_diameter"] for c in one} == {0.1, 0.2, 0.3}

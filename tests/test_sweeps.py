@@ -12,7 +12,8 @@ from typer.testing import CliRunner
 
 from tankfsi.analyses import register
 from tankfsi.cli import app
-from tankfsi.sweeps import estimated_cost, expand, read_spec, run_cases
+from tankfsi.sweeps import (BAFFLE_COST_EXPONENT, estimated_cost, expand, read_spec,
+                            run_cases)
 
 
 def _spec(tmp_path, cases_dir, analysis="mesh", extra=""):
@@ -135,8 +136,9 @@ def _record_start(case, folder):
 
 
 def test_cost_estimate_and_long_cases_first(tmp_path, cases_dir):
-    """D83: the cost estimate is the mesh's quads x steps (counted without meshing), and cases
-    start in decreasing estimated cost, so that the workers finish together."""
+    """D83, D173: the cost estimate is the mesh's quads x steps (counted without meshing) x
+    (1 + baffles)^0.7, and cases start in decreasing estimated cost, so that the workers
+    finish together."""
     from tankfsi.case import case_from_dict
     from tankfsi.mesh import tank_meshes
 
@@ -146,7 +148,8 @@ def test_cost_estimate_and_long_cases_first(tmp_path, cases_dir):
     for c in cases:
         case = case_from_dict(tomllib.loads(c.case_toml))
         steps = case.numerics.end_time / case.numerics.max_dt
-        assert cost[c.key] == pytest.approx(len(tank_meshes(case)[0].cells) * steps)
+        baffles = (1 + case.baffles.count) ** BAFFLE_COST_EXPONENT
+        assert cost[c.key] == pytest.approx(len(tank_meshes(case)[0].cells) * steps * baffles)
     assert len(set(cost.values())) > 3  # the grid spreads the costs
     longer = cases[0].case_toml.replace("end_time = 0.01", "end_time = 0.02")
     assert estimated_cost(longer) == pytest.approx(2 * cost[cases[0].key])

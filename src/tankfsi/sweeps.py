@@ -47,6 +47,9 @@ from .runfolder import MARKER, RunFolder, atomic_path, write_text_atomic
 
 RECORD = "record.json"
 PLOTS = "output.plots"
+# a run's cost grows as (1 + baffles)^0.7 at a given mesh and step count (D173: fitted to the
+# paper study's per-case times, 0-5 baffles; 2-core Xeon VM, quiet)
+BAFFLE_COST_EXPONENT = 0.7
 
 
 class SweepSpec(BaseModel):
@@ -261,9 +264,10 @@ def run_cases(spec: SweepSpec, todo: list[SweepCase], cases_dir: Path, on_done,
 
 
 def estimated_cost(case_toml: str) -> float:
-    """Relative cost of a run (D83): fuel quads x time steps, end_time / dt with dt the fixed
-    step or max_dt (the bound of the other rules). Counted from the graded mesh axes, without
-    meshing; cases that share their numerics rank by mesh size (baffles add graded cells)."""
+    """Relative cost of a run (D83, D173): fuel quads x time steps x (1 + baffles)^0.7, the
+    steps end_time / dt with dt the fixed step or max_dt (the bound of the other rules), the
+    quads counted from the graded mesh axes without meshing; the baffle factor is the measured
+    cost of a baffle's shell (its hole edge refreshes the coupled LU about every step)."""
     from .mesh.grading import fuel_axes
 
     case = case_from_dict(tomllib.loads(case_toml))
@@ -271,7 +275,7 @@ def estimated_cost(case_toml: str) -> float:
     r_segs, z_segs = fuel_axes(case.geometry(), n.element_size, n.edge_grading)
     cells = sum(s.cells for s in r_segs) * sum(s.cells for s in z_segs)
     dt = n.dt if n.time_step == "fixed" and n.dt else n.max_dt
-    return cells * n.end_time / dt
+    return cells * n.end_time / dt * (1 + case.baffles.count) ** BAFFLE_COST_EXPONENT
 
 
 def evaluate_cases(spec: SweepSpec, cases: list[SweepCase], cases_dir: Path, on_done=None,

@@ -29,7 +29,6 @@ BASE_OVERRIDES = {  # what cases/paper/*.toml set beyond the Case defaults
     "numerics.max_dt": 1e-4,
     "baffles.hole_diameter": 0.2,
     "baffles.thickness": 0.003,
-    "output.snapshot_interval": 0.0,  # no fields.xdmf: the report reads histories (D171)
 }
 CASE_LIST = "study_cases.json"
 SECTION_41_COUNTS = (0, 1, 2)  # the cases of Figures 7-13: their runs draw plots/ (D81)
