@@ -157,6 +157,7 @@ class ALEMotion:
         self._shifted = np.zeros(len(initial), dtype=np.bool_)
         self._shifted[self.roles.surface_shifted] = True
         self.smoothing_events = 0
+        self.rejections = 0  # smoothing results refused by D35
 
     def continue_from(self, previous: "ALEMotion") -> None:
         """The motion of a remeshed domain (D127): the fuel volume target (Eq. (36)), the
@@ -196,9 +197,12 @@ class ALEMotion:
             dv_smoothing, now = self.correct_volume(x)
             smoothed = True
             if now.min_scaled_jacobian <= self.inversion_limit < unsmoothed.min_scaled_jacobian:
-                log.warning("ALE smoothing (%s) would fold cell %d (scaled Jacobian %.3g); the "
-                            "step keeps the unsmoothed mesh (D35)", trigger, now.worst_cell,
-                            now.min_scaled_jacobian)
+                self.rejections += 1
+                if self.rejections in (1, 10) or self.rejections % 100 == 0:  # not every step
+                    log.warning("ALE smoothing (%s) would fold cell %d (scaled Jacobian "
+                                "%.3g); the step keeps the unsmoothed mesh (D35; %d times so "
+                                "far)", trigger, now.worst_cell, now.min_scaled_jacobian,
+                                self.rejections)
                 x, now, shift, courant, smoothed, rejected = moved, unsmoothed, 0.0, 0.0, False, True
             else:
                 dv += dv_smoothing
