@@ -57,6 +57,7 @@ from .director import director, hessian_contracted
 
 SHEAR_CORRECTION = 5.0 / 6.0
 DRILLING = 1.0e-3  # k_d / D_b (D103)
+WIDTH = 24  # element DOFs: the row length of B, CB and Ke in `_material`
 N_STRAINS = 8  # eps11, eps22, 2 eps12, kap11, kap22, 2 kap12, gam1, gam2 (local frame)
 XI_NODES = np.array([-1.0, 1.0, 1.0, -1.0])
 ETA_NODES = np.array([-1.0, -1.0, 1.0, 1.0])
@@ -215,12 +216,15 @@ def reference_arrays(X, h, E, nu):
 @njit(cache=True)
 def workspace():
     """Scratch arrays of the element evaluations, allocated once per assembly (none inside
-    the element loop)."""
+    the element loop). The membrane rows Bm, CBm have 16 rows (the last 4 stay zero) so that
+    `_material` takes both in passes of 8 rows (D180)."""
+    rows = np.zeros((4, 16 * WIDTH))  # Bm, CBm, Bs, CBs flat, and their 16 x WIDTH views
+    Bm, CBm = rows[0].reshape(16, WIDTH), rows[1].reshape(16, WIDTH)
+    Bs, CBs = rows[2].reshape(16, WIDTH), rows[3].reshape(16, WIDTH)
     return (np.zeros((4, 3)), np.zeros((4, 3, 3)), np.zeros(3), np.zeros((4, 3)),
-            np.zeros((4, 3)), np.zeros((12, 12)), np.zeros((12, 12)), np.zeros((16, 24)),
-            np.zeros((16, 24)), np.zeros((8, 3)), np.zeros((4, 3)), np.zeros(4), np.zeros(4),
-            np.zeros(24), np.zeros((4, 4)), np.zeros((4, 4)), np.zeros((4, 3)),
-            np.zeros((3, 3)), np.zeros(6))
+            np.zeros((4, 3)), Bm, CBm, Bs, CBs, np.zeros((8, 3)), np.zeros((4, 3)),
+            np.zeros(4), np.zeros(4), np.zeros(24), np.zeros((4, 4)), np.zeros((4, 4)),
+            np.zeros((4, 3)), np.zeros((3, 3)), np.zeros(6), rows)
 
 
 @njit(cache=True)
@@ -304,12 +308,12 @@ def tying_rows(Xt, u, d, dd, L, Bs, xt, values, w):
 
 @njit(cache=True, fastmath=True)
 def element_force_tangent(D, q, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, ws):
-    """Internal force fe (24) and, if `tangent`, tangent Ke (24 x 24) of one element in the
-    split DOF order (translations of the four nodes, then their rotations: SPLIT_ORDER), and
-    its strain energy; q node-major; (Xg, Cg, A, Xt, mod): the element's reference arrays
+    """Internal force fe (24) and, if `tangent`, tangent Ke (24 x 24, flat row-major) of one
+    element in the split DOF order (translations of the four nodes, then their rotations:
+    SPLIT_ORDER), and its strain energy; q node-major; (Xg, Cg, A, Xt, mod): the element's reference arrays
     (`reference_geometry`); ws: `workspace()`. tangent=False: the same fe and energy, Ke not
     touched (the residuals of a Newton with a kept LU, D87)."""
-    d, L, psi, u, dd, Bm, CBm, Bs, CBs, v, xt, values, fq, qs, Guu, Gup, V, H, S = ws
+    d, L, psi, u, dd, Bm, CBm, Bs, CBs, v, xt, values, fq, qs, Guu, Gup, V, H, S, rows = ws
     nodal_state(D, q, linear, d, L, psi, u, dd)
     if linear:
         for s in range(24):
@@ -365,12 +369,12 @@ def element_force_tangent(D, q, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, ws)
         for j in range(24):
             CBs[12 + t, j] = A[t, 0] * Bs[12, j] + A[t, 1] * Bs[13, j] + A[t, 2] * Bs[14, j] \
                 + A[t, 3] * Bs[15, j]
-    Ke[:, :] = 0.0
+    Ke[:] = 0.0
     if not linear:
         _tying_geometric(fq, xt, Gup, V)
         _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke)
     _drilling_tangent(D, kd, Ke)
-    _material(Bm, CBm, Bs, CBs, Ke)
+    _material(rows[0], rows[1], rows[2], rows[3], Ke)
     return energy
 
 
@@ -383,49 +387,37 @@ def _row_dot(row, x, n):
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _block(B, CB, rows, i, j, Ke, add):
-    """Ke[i:i+2, j:j+4] (+)= B[:rows, i:i+2]^T CB[:rows, j:j+4], in eight scalar accumulators
-    (the compiler packs them into two vector registers)."""
-    a0 = a1 = a2 = a3 = c0 = c1 = c2 = c3 = 0.0
-    for r in range(rows):
-        b, e, c = B[r, i], B[r, i + 1], CB[r]
-        x0, x1, x2, x3 = c[j], c[j + 1], c[j + 2], c[j + 3]
-        a0 += b * x0
-        a1 += b * x1
-        a2 += b * x2
-        a3 += b * x3
-        c0 += e * x0
-        c1 += e * x1
-        c2 += e * x2
-        c3 += e * x3
-    if add:
-        a0 += Ke[i, j]
-        a1 += Ke[i, j + 1]
-        a2 += Ke[i, j + 2]
-        a3 += Ke[i, j + 3]
-        c0 += Ke[i + 1, j]
-        c1 += Ke[i + 1, j + 1]
-        c2 += Ke[i + 1, j + 2]
-        c3 += Ke[i + 1, j + 3]
-    Ke[i, j], Ke[i, j + 1], Ke[i, j + 2], Ke[i, j + 3] = a0, a1, a2, a3
-    Ke[i + 1, j], Ke[i + 1, j + 1], Ke[i + 1, j + 2], Ke[i + 1, j + 3] = c0, c1, c2, c3
+def _rank8(B, CB, r, n, Ke):
+    """Ke[i, j] += sum over the rows s = r..r+7 of B[s, i] CB[s, j], for i, j < n on and
+    above the diagonal 4 x 4 blocks (j >= 4 (i // 4)). Flat row-major arrays of row length
+    WIDTH (a compile-time stride) and the contiguous j innermost: the loop vectoriser packs
+    it (D180)."""
+    for i in range(n):
+        o = r * WIDTH + i
+        b0, b1, b2, b3 = B[o], B[o + WIDTH], B[o + 2 * WIDTH], B[o + 3 * WIDTH]
+        b4, b5, b6, b7 = B[o + 4 * WIDTH], B[o + 5 * WIDTH], B[o + 6 * WIDTH], B[o + 7 * WIDTH]
+        for j in range((i // 4) * 4, n):
+            o = r * WIDTH + j
+            Ke[i * WIDTH + j] += (b0 * CB[o] + b1 * CB[o + WIDTH] + b2 * CB[o + 2 * WIDTH]
+                                  + b3 * CB[o + 3 * WIDTH] + b4 * CB[o + 4 * WIDTH]
+                                  + b5 * CB[o + 5 * WIDTH] + b6 * CB[o + 6 * WIDTH]
+                                  + b7 * CB[o + 7 * WIDTH])
 
 
 @njit(cache=True, fastmath=True)
 def _material(Bm, CBm, Bs, CBs, Ke):
     """Ke += Bs^T CBs (the 12 bending and 4 shear rows, all DOFs) + Bm^T CBm (the 12
-    membrane rows, translations only; C symmetric) on and above the diagonal 4 x 4 blocks, in
-    2 x 4 blocks; then the lower triangle is mirrored from the upper one (D131): of the other
-    terms of Ke only their upper part counts."""
-    for i in range(0, 24, 2):
-        for j in range((i // 4) * 4, 24, 4):
-            _block(Bs, CBs, 16, i, j, Ke, True)
-    for i in range(0, 12, 2):
-        for j in range((i // 4) * 4, 12, 4):
-            _block(Bm, CBm, 12, i, j, Ke, True)
+    membrane rows and 4 zero rows, translations only; C symmetric) on and above the diagonal
+    4 x 4 blocks, in rank-8 updates (`_rank8`); then the lower triangle is mirrored from the
+    upper one (D131): of the other terms of Ke only their upper part counts. All arrays flat
+    (16 x WIDTH, WIDTH x WIDTH row-major)."""
+    _rank8(Bs, CBs, 0, 24, Ke)
+    _rank8(Bs, CBs, 8, 24, Ke)
+    _rank8(Bm, CBm, 0, 12, Ke)
+    _rank8(Bm, CBm, 8, 12, Ke)
     for i in range(4, 24):
         for j in range((i // 4) * 4):
-            Ke[i, j] = Ke[j, i]
+            Ke[i * WIDTH + j] = Ke[j * WIDTH + i]
 
 
 @njit(cache=True, fastmath=True)
@@ -469,16 +461,17 @@ def _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke):
             r = 3 * a + i
             for b in range(4):
                 w = Gup[a, b]
-                Ke[r, 3 * b + i] = Guu[a, b]
-                Ke[r, 12 + 3 * b] = w * L[b, i, 0]
-                Ke[r, 13 + 3 * b] = w * L[b, i, 1]
-                Ke[r, 14 + 3 * b] = w * L[b, i, 2]
+                o = r * WIDTH + 3 * b
+                Ke[o + i] = Guu[a, b]
+                Ke[o + 12] = w * L[b, i, 0]
+                Ke[o + 13] = w * L[b, i, 1]
+                Ke[o + 14] = w * L[b, i, 2]
         for i in range(3):
             psi[i] = q[6 * a + 3 + i]
         hessian_contracted(psi, D[a], V[a], H)
         for i in range(3):
             for j in range(3):
-                Ke[12 + 3 * a + i, 12 + 3 * a + j] = H[i, j]
+                Ke[(12 + 3 * a + i) * WIDTH + 12 + 3 * a + j] = H[i, j]
 
 
 @njit(cache=True)
@@ -500,7 +493,7 @@ def _drilling_tangent(D, kd, Ke):
         r = 12 + 3 * a
         for i in range(3):
             for j in range(3):
-                Ke[r + i, r + j] += kd * D[a, i] * D[a, j]
+                Ke[(r + i) * WIDTH + r + j] += kd * D[a, i] * D[a, j]
 
 
 @njit(cache=True)

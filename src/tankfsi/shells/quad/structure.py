@@ -237,15 +237,16 @@ def _check_elements(xe: np.ndarray):
 
 
 def split_scatter_map(pattern: CsrPattern) -> tuple[np.ndarray, np.ndarray]:
-    """The CSR data position of every element matrix entry and the equation of every element
-    DOF in the kernel's split DOF order (`kinematics.SPLIT_ORDER`), int32; a supported DOF's
+    """The CSR data position of every element matrix entry (row-major, n_elements x 576) and
+    the equation of every element DOF in the kernel's split DOF order (`kinematics.SPLIT_ORDER`), int32; a supported DOF's
     entries point at one extra slot past the end (nnz, n_equations), so the scatter has no
     branch (D131)."""
     positions = pattern.element_positions[:, SPLIT_ORDER][:, :, SPLIT_ORDER]
     equations = pattern.element_equations[:, SPLIT_ORDER]
     positions = np.where(positions < 0, pattern.indices.size, positions).astype(np.int32)
     equations = np.where(equations < 0, pattern.n_equations, equations).astype(np.int32)
-    return np.ascontiguousarray(positions), np.ascontiguousarray(equations)
+    return (np.ascontiguousarray(positions.reshape(len(positions), -1)),
+            np.ascontiguousarray(equations))
 
 
 @njit(cache=True)
@@ -253,7 +254,7 @@ def assemble_internal(D, ue, Xg, Cg, A, Xt, mod, linear, positions, equations, d
     """Add element forces into f and tangents into data (both one entry longer: the slot of
     the supported DOFs, `split_scatter_map`); returns the strain energy. The elements are
     added in their order: the sums are the same bits run to run."""
-    fe, Ke, ws = np.zeros(NODE_DOFS), np.zeros((NODE_DOFS, NODE_DOFS)), workspace()
+    fe, Ke, ws = np.zeros(NODE_DOFS), np.zeros(NODE_DOFS * NODE_DOFS), workspace()
     energy = 0.0
     for k in range(D.shape[0]):
         energy += element_force_tangent(D[k], ue[k], Xg[k], Cg[k], A[k], Xt[k], mod[k],
@@ -261,15 +262,15 @@ def assemble_internal(D, ue, Xg, Cg, A, Xt, mod, linear, positions, equations, d
         p, e = positions[k], equations[k]
         for i in range(NODE_DOFS):
             f[e[i]] += fe[i]
-            for j in range(NODE_DOFS):
-                data[p[i, j]] += Ke[i, j]
+        for m in range(NODE_DOFS * NODE_DOFS):
+            data[p[m]] += Ke[m]
     return energy
 
 
 @njit(cache=True)
 def assemble_forces(D, ue, Xg, Cg, A, Xt, mod, linear, equations, f):
     """Add the element forces alone into f (one entry longer, as `assemble_internal`)."""
-    fe, Ke, ws = np.zeros(NODE_DOFS), np.zeros((NODE_DOFS, NODE_DOFS)), workspace()
+    fe, Ke, ws = np.zeros(NODE_DOFS), np.zeros(NODE_DOFS * NODE_DOFS), workspace()
     for k in range(D.shape[0]):
         element_force_tangent(D[k], ue[k], Xg[k], Cg[k], A[k], Xt[k], mod[k], linear, False,
                               fe, Ke, ws)
