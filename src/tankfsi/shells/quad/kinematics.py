@@ -53,7 +53,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .director import director, hessian_contracted
+from .director import director
 
 SHEAR_CORRECTION = 5.0 / 6.0
 DRILLING = 1.0e-3  # k_d / D_b (D103)
@@ -307,14 +307,21 @@ def tying_rows(Xt, u, d, dd, L, Bs, xt, values, w):
 
 
 @njit(cache=True, fastmath=True)
-def element_force_tangent(D, q, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, ws):
+def element_force_tangent(D, q, d, L, dd, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, V,
+                          ws):
     """Internal force fe (24) and, if `tangent`, tangent Ke (24 x 24, flat row-major) of one
     element in the split DOF order (translations of the four nodes, then their rotations:
-    SPLIT_ORDER), and its strain energy; q node-major; (Xg, Cg, A, Xt, mod): the element's reference arrays
-    (`reference_geometry`); ws: `workspace()`. tangent=False: the same fe and energy, Ke not
+    SPLIT_ORDER), and its strain energy; q node-major; (d, L, dd): the nodal directors of
+    `director` at the element's nodes (formed once per node by the assembly, D181); (Xg, Cg,
+    A, Xt, mod): the element's reference arrays (`reference_geometry`); ws: `workspace()`.
+    Ke holds every term but the director curvature v_a . d^2 d_a / d psi_a^2 of the psi_a-psi_a
+    blocks: V[a] gets v_a, and the assembly adds the term once per node for the sum of its
+    elements' v_a (linear in v_a, D181). tangent=False: the same fe and energy, Ke and V not
     touched (the residuals of a Newton with a kept LU, D87)."""
-    d, L, psi, u, dd, Bm, CBm, Bs, CBs, v, xt, values, fq, qs, Guu, Gup, V, H, S, rows = ws
-    nodal_state(D, q, linear, d, L, psi, u, dd)
+    _, _, _, u, _, Bm, CBm, Bs, CBs, v, xt, values, fq, qs, Guu, Gup, _, _, S, rows = ws
+    for a in range(4):
+        for i in range(3):
+            u[a, i] = 0.0 if linear else q[6 * a + i]
     if linear:
         for s in range(24):
             qs[s] = q[SPLIT_ORDER[s]]
@@ -372,7 +379,7 @@ def element_force_tangent(D, q, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, ws)
     Ke[:] = 0.0
     if not linear:
         _tying_geometric(fq, xt, Gup, V)
-        _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke)
+        _add_geometric(L, Guu, Gup, Ke)
     _drilling_tangent(D, kd, Ke)
     _material(rows[0], rows[1], rows[2], rows[3], Ke)
     return energy
@@ -452,10 +459,11 @@ def _tying_geometric(fq, xt, Gup, V):
 
 
 @njit(cache=True, fastmath=True)
-def _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke):
-    """The geometric stiffness into a zeroed Ke (split order): Guu[a, b] I (u_a, u_b),
-    Gup[a, b] L_b (u_a, psi_b), and v_a . d^2 d_a / d psi_a^2 (psi_a, psi_a); the (psi_b, u_a)
-    transpose lies below the diagonal blocks, where `_material` mirrors Ke."""
+def _add_geometric(L, Guu, Gup, Ke):
+    """The geometric stiffness into a zeroed Ke (split order): Guu[a, b] I (u_a, u_b) and
+    Gup[a, b] L_b (u_a, psi_b); the (psi_b, u_a) transpose lies below the diagonal blocks,
+    where `_material` mirrors Ke. The psi_a-psi_a term v_a . d^2 d_a / d psi_a^2 is the
+    assembly's (`element_force_tangent`, D181)."""
     for a in range(4):
         for i in range(3):
             r = 3 * a + i
@@ -466,12 +474,6 @@ def _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke):
                 Ke[o + 12] = w * L[b, i, 0]
                 Ke[o + 13] = w * L[b, i, 1]
                 Ke[o + 14] = w * L[b, i, 2]
-        for i in range(3):
-            psi[i] = q[6 * a + 3 + i]
-        hessian_contracted(psi, D[a], V[a], H)
-        for i in range(3):
-            for j in range(3):
-                Ke[(12 + 3 * a + i) * WIDTH + 12 + 3 * a + j] = H[i, j]
 
 
 @njit(cache=True)

@@ -74,7 +74,7 @@ def resultants(structure: QuadShellStructure, u: np.ndarray, elements: np.ndarra
 def _resultants(D, ue, Xg, Xt, h, E, nu, linear, S, frames):
     """The strains of `kinematics` (covariant, with their rows for the linear model) turned
     to the local frame, e = Tm e_cov, and the local resultants."""
-    d, L, psi, u, dd, Bm, _, Bs, _, v, xt, values, _, qs, _, _, _, _, _ = workspace()
+    d, L, psi, u, dd, Bm, _, Bs, _, v, xt, values, _, qs, _, _, _, _, _, _ = workspace()
     T, Tm, W = np.zeros((2, 2)), np.zeros((3, 3)), np.zeros((2, 4))
     for k in range(D.shape[0]):
         nodal_state(D[k], ue[k], linear, d, L, psi, u, dd)
@@ -85,8 +85,8 @@ def _resultants(D, ue, Xg, Xt, h, E, nu, linear, S, frames):
             c = gauss_rows(gp, Xg[k], u, d, dd, L, Bm, Bs, v)
             if linear:
                 r0 = 3 * gp
-                c = (np.dot(Bm[r0], qs[:12]), np.dot(Bm[r0 + 1], qs[:12]),
-                     np.dot(Bm[r0 + 2], qs[:12]), np.dot(Bs[r0], qs), np.dot(Bs[r0 + 1], qs),
+                c = (np.dot(Bm[r0, :12], qs[:12]), np.dot(Bm[r0 + 1, :12], qs[:12]),
+                     np.dot(Bm[r0 + 2, :12], qs[:12]), np.dot(Bs[r0], qs), np.dot(Bs[r0 + 1], qs),
                      np.dot(Bs[r0 + 2], qs))
             frame(Xg[k, gp, 0], Xg[k, gp, 1], T)
             strain_transformation(T, Tm)

@@ -21,6 +21,7 @@ from ...mesh.core import ShellMesh
 from ..assembly import AssembledOperators, CsrPattern, DofMap, scatter_matrix
 from ..errors import ShellError
 from ..section import ShellSection
+from .director import director, hessian_contracted
 from .kinematics import (SPLIT_ORDER, element_force_tangent, element_mass, reference_arrays,
                          workspace)
 
@@ -140,6 +141,7 @@ class QuadShellStructure(AssembledOperators):
             self.section.thickness, self.section.youngs_modulus, self.section.poisson_ratio))
         self.reference = reference_arrays(self.reference_coordinates, *self._material)
         self.split_positions, self.split_equations = split_scatter_map(self.pattern)
+        self.slots = director_slots(elements, self.directors, self.split_positions)
         self._full_mass = None
         self._full_equations = np.ascontiguousarray(  # every DOF, in the kernel's order
             self.element_dofs[:, SPLIT_ORDER].astype(np.int32))
@@ -149,8 +151,8 @@ class QuadShellStructure(AssembledOperators):
     def _assemble(self, u: np.ndarray, linear: bool):
         n, nnz = self.pattern.n_equations, self.pattern.indices.size
         data, f = np.zeros(nnz + 1), np.zeros(n + 1)  # the last entries: supported DOFs
-        energy = assemble_internal(self.directors, self.element_displacements(u),
-                                   *self.reference, linear, self.split_positions,
+        energy = assemble_internal(u, self.directors, self.element_displacements(u),
+                                   self.slots, *self.reference, linear, self.split_positions,
                                    self.split_equations, data, f)
         return f[:n], data[:nnz], float(energy)
 
@@ -159,15 +161,15 @@ class QuadShellStructure(AssembledOperators):
         residuals between refactorizations)."""
         n = self.pattern.n_equations
         f = np.zeros(n + 1)
-        assemble_forces(self.directors, self.element_displacements(u), *self.reference,
-                        self.linear, self.split_equations, f)
+        assemble_forces(u, self.directors, self.element_displacements(u), self.slots,
+                        *self.reference, self.linear, self.split_equations, f)
         return f[:n]
 
     def internal_force_full(self, u: np.ndarray) -> np.ndarray:
         """f_int(u) on every DOF, the supported ones included (their support reactions)."""
         f = np.zeros(self.n_dofs)
-        assemble_forces(self.directors, self.element_displacements(u), *self.reference,
-                        self.linear, self._full_equations, f)
+        assemble_forces(u, self.directors, self.element_displacements(u), self.slots,
+                        *self.reference, self.linear, self._full_equations, f)
         return f
 
     def mass(self) -> sp.csr_matrix:
@@ -249,31 +251,104 @@ def split_scatter_map(pattern: CsrPattern) -> tuple[np.ndarray, np.ndarray]:
             np.ascontiguousarray(equations))
 
 
+def director_slots(elements: np.ndarray, directors: np.ndarray, split_positions: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The nodal directors as slots, one per node and reference director (D181; at a node
+    where parts meet each part keeps its own director, D101): (slot of every element node
+    (n_elements, 4) int32, node of every slot, its reference director D (n_slots, 3), and the
+    CSR data positions of its psi-psi block (n_slots, 9) int32, from `split_scatter_map`)."""
+    key = np.column_stack([elements.ravel().astype(float), directors.reshape(-1, 3)])
+    unique, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    element, a = np.divmod(first, 4)
+    rows = 12 + 3 * a[:, None] + np.arange(3)[None]  # psi_a rows (and columns), split order
+    block = rows[:, :, None] * NODE_DOFS + rows[:, None, :]
+    positions = split_positions[element[:, None], block.reshape(len(first), 9)]
+    return (inverse.reshape(elements.shape).astype(np.int32), unique[:, 0].astype(np.int64),
+            np.ascontiguousarray(unique[:, 1:]), np.ascontiguousarray(positions))
+
+
 @njit(cache=True)
-def assemble_internal(D, ue, Xg, Cg, A, Xt, mod, linear, positions, equations, data, f):
+def slot_directors(u, node, D, linear, d, L, dd):
+    """d = R(psi) D, d d/d psi and d - D of every director slot (`director.director`), psi of
+    the slot's node in the full-DOF u (zero for the linear model)."""
+    psi = np.zeros(3)
+    for s in range(node.size):
+        for i in range(3):
+            psi[i] = 0.0 if linear else u[DOFS_PER_NODE * node[s] + 3 + i]
+        director(psi, D[s], d[s], L[s], dd[s])
+
+
+@njit(cache=True)
+def gather_directors(slot, d, L, dd, de, Le, dde):
+    """The element's nodal directors (de, Le, dde) from the slots' (d, L, dd)."""
+    for a in range(4):
+        s = slot[a]
+        for i in range(3):
+            de[a, i], dde[a, i] = d[s, i], dd[s, i]
+            for j in range(3):
+                Le[a, i, j] = L[s, i, j]
+
+
+@njit(cache=True)
+def add_director_curvature(u, node, D, V, positions, data):
+    """data[psi-psi block of slot s] += V[s] . d^2 d / d psi^2 (`director.hessian_contracted`):
+    the director-curvature term of the tangent, once per slot for the sum V[s] of its
+    elements' vectors (the term is linear in V, D181)."""
+    psi, H = np.zeros(3), np.zeros((3, 3))
+    for s in range(node.size):
+        for i in range(3):
+            psi[i] = u[DOFS_PER_NODE * node[s] + 3 + i]
+        hessian_contracted(psi, D[s], V[s], H)
+        for i in range(3):
+            for j in range(3):
+                data[positions[s, 3 * i + j]] += H[i, j]
+
+
+@njit(cache=True)
+def assemble_internal(u, D, ue, slots, Xg, Cg, A, Xt, mod, linear, positions, equations,
+                      data, f):
     """Add element forces into f and tangents into data (both one entry longer: the slot of
-    the supported DOFs, `split_scatter_map`); returns the strain energy. The elements are
-    added in their order: the sums are the same bits run to run."""
+    the supported DOFs, `split_scatter_map`); returns the strain energy. The directors are
+    formed once per slot (`director_slots`), the director curvature added once per slot
+    after the element loop. The elements are added in their order: the sums are the same
+    bits run to run."""
+    slot, node, SD, curvature_positions = slots
+    n = node.size
+    sd, sL, sdd, sV = np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)), np.zeros((n, 3))
+    slot_directors(u, node, SD, linear, sd, sL, sdd)
+    d, L, dd, V = np.empty((4, 3)), np.empty((4, 3, 3)), np.empty((4, 3)), np.zeros((4, 3))
     fe, Ke, ws = np.zeros(NODE_DOFS), np.zeros(NODE_DOFS * NODE_DOFS), workspace()
     energy = 0.0
     for k in range(D.shape[0]):
-        energy += element_force_tangent(D[k], ue[k], Xg[k], Cg[k], A[k], Xt[k], mod[k],
-                                        linear, True, fe, Ke, ws)
+        gather_directors(slot[k], sd, sL, sdd, d, L, dd)
+        energy += element_force_tangent(D[k], ue[k], d, L, dd, Xg[k], Cg[k], A[k], Xt[k],
+                                        mod[k], linear, True, fe, Ke, V, ws)
         p, e = positions[k], equations[k]
         for i in range(NODE_DOFS):
             f[e[i]] += fe[i]
         for m in range(NODE_DOFS * NODE_DOFS):
             data[p[m]] += Ke[m]
+        for a in range(4):
+            for i in range(3):
+                sV[slot[k, a], i] += V[a, i]
+    if not linear:
+        add_director_curvature(u, node, SD, sV, curvature_positions, data)
     return energy
 
 
 @njit(cache=True)
-def assemble_forces(D, ue, Xg, Cg, A, Xt, mod, linear, equations, f):
+def assemble_forces(u, D, ue, slots, Xg, Cg, A, Xt, mod, linear, equations, f):
     """Add the element forces alone into f (one entry longer, as `assemble_internal`)."""
+    slot, node, SD, _ = slots
+    n = node.size
+    sd, sL, sdd = np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3))
+    slot_directors(u, node, SD, linear, sd, sL, sdd)
+    d, L, dd, V = np.empty((4, 3)), np.empty((4, 3, 3)), np.empty((4, 3)), np.zeros((4, 3))
     fe, Ke, ws = np.zeros(NODE_DOFS), np.zeros(NODE_DOFS * NODE_DOFS), workspace()
     for k in range(D.shape[0]):
-        element_force_tangent(D[k], ue[k], Xg[k], Cg[k], A[k], Xt[k], mod[k], linear, False,
-                              fe, Ke, ws)
+        gather_directors(slot[k], sd, sL, sdd, d, L, dd)
+        element_force_tangent(D[k], ue[k], d, L, dd, Xg[k], Cg[k], A[k], Xt[k], mod[k],
+                              linear, False, fe, Ke, V, ws)
         e = equations[k]
         for i in range(NODE_DOFS):
             f[e[i]] += fe[i]
