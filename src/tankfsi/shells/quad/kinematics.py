@@ -318,7 +318,8 @@ def element_force_tangent(D, q, d, L, dd, Xg, Cg, A, Xt, mod, linear, tangent, f
     blocks: V[a] gets v_a, and the assembly adds the term once per node for the sum of its
     elements' v_a (linear in v_a, D181). tangent=False: the same fe and energy, Ke and V not
     touched (the residuals of a Newton with a kept LU, D87)."""
-    _, _, _, u, _, Bm, CBm, Bs, CBs, v, xt, values, fq, qs, Guu, Gup, _, _, S, rows = ws
+    _, _, _, u, _, Bm, _, Bs, _, v, xt, values, fq, qs, Guu, Gup, _, _, S, rows = ws
+    Bmf, CBm, Bsf, CBs = rows[0], rows[1], rows[2], rows[3]  # flat (D180)
     for a in range(4):
         for i in range(3):
             u[a, i] = 0.0 if linear else q[6 * a + i]
@@ -345,18 +346,23 @@ def element_force_tangent(D, q, d, L, dd, Xg, Cg, A, Xt, mod, linear, tangent, f
             S[3 + r] = cb * (C[r, 0] * k0 + C[r, 1] * k1 + C[r, 2] * k2)
         energy += 0.5 * (c0 * S[0] + c1 * S[1] + c2 * S[2] + k0 * S[3] + k1 * S[4]
                          + k2 * S[5])
+        o = r0 * WIDTH
         for j in range(12):
-            fe[j] += Bm[r0, j] * S[0] + Bm[r0 + 1, j] * S[1] + Bm[r0 + 2, j] * S[2]
+            fe[j] += Bmf[o + j] * S[0] + Bmf[o + WIDTH + j] * S[1] \
+                + Bmf[o + 2 * WIDTH + j] * S[2]
         for j in range(24):
-            fe[j] += Bs[r0, j] * S[3] + Bs[r0 + 1, j] * S[4] + Bs[r0 + 2, j] * S[5]
+            fe[j] += Bsf[o + j] * S[3] + Bsf[o + WIDTH + j] * S[4] \
+                + Bsf[o + 2 * WIDTH + j] * S[5]
         if tangent:
             for r in range(3):
+                p, c0, c1, c2 = o + r * WIDTH, cm * C[r, 0], cm * C[r, 1], cm * C[r, 2]
                 for j in range(12):
-                    CBm[r0 + r, j] = cm * (C[r, 0] * Bm[r0, j] + C[r, 1] * Bm[r0 + 1, j]
-                                           + C[r, 2] * Bm[r0 + 2, j])
+                    CBm[p + j] = c0 * Bmf[o + j] + c1 * Bmf[o + WIDTH + j] \
+                        + c2 * Bmf[o + 2 * WIDTH + j]
+                c0, c1, c2 = cb * C[r, 0], cb * C[r, 1], cb * C[r, 2]
                 for j in range(24):
-                    CBs[r0 + r, j] = cb * (C[r, 0] * Bs[r0, j] + C[r, 1] * Bs[r0 + 1, j]
-                                           + C[r, 2] * Bs[r0 + 2, j])
+                    CBs[p + j] = c0 * Bsf[o + j] + c1 * Bsf[o + WIDTH + j] \
+                        + c2 * Bsf[o + 2 * WIDTH + j]
             if not linear:
                 _gauss_geometric(g, S, v, Guu, Gup, V)
     tying_rows(Xt, u, d, dd, L, Bs, xt, values, v)
@@ -367,21 +373,24 @@ def element_force_tangent(D, q, d, L, dd, Xg, Cg, A, Xt, mod, linear, tangent, f
         fq[t] = A[t, 0] * values[0] + A[t, 1] * values[1] + A[t, 2] * values[2] \
             + A[t, 3] * values[3]
         energy += 0.5 * values[t] * fq[t]
+    o = 12 * WIDTH
     for j in range(24):
-        fe[j] += Bs[12, j] * fq[0] + Bs[13, j] * fq[1] + Bs[14, j] * fq[2] + Bs[15, j] * fq[3]
+        fe[j] += Bsf[o + j] * fq[0] + Bsf[o + WIDTH + j] * fq[1] \
+            + Bsf[o + 2 * WIDTH + j] * fq[2] + Bsf[o + 3 * WIDTH + j] * fq[3]
     energy += _drilling_force(D, q, kd, fe)
     if not tangent:
         return energy
     for t in range(4):
+        p, a0, a1, a2, a3 = (12 + t) * WIDTH, A[t, 0], A[t, 1], A[t, 2], A[t, 3]
         for j in range(24):
-            CBs[12 + t, j] = A[t, 0] * Bs[12, j] + A[t, 1] * Bs[13, j] + A[t, 2] * Bs[14, j] \
-                + A[t, 3] * Bs[15, j]
+            CBs[p + j] = a0 * Bsf[o + j] + a1 * Bsf[o + WIDTH + j] + a2 * Bsf[o + 2 * WIDTH + j] \
+                + a3 * Bsf[o + 3 * WIDTH + j]
     Ke[:] = 0.0
     if not linear:
         _tying_geometric(fq, xt, Gup, V)
         _add_geometric(L, Guu, Gup, Ke)
     _drilling_tangent(D, kd, Ke)
-    _material(rows[0], rows[1], rows[2], rows[3], Ke)
+    _material(Bmf, CBm, Bsf, CBs, Ke)
     return energy
 
 

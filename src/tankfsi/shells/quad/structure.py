@@ -240,9 +240,9 @@ def _check_elements(xe: np.ndarray):
 
 def split_scatter_map(pattern: CsrPattern) -> tuple[np.ndarray, np.ndarray]:
     """The CSR data position of every element matrix entry (row-major, n_elements x 576) and
-    the equation of every element DOF in the kernel's split DOF order (`kinematics.SPLIT_ORDER`), int32; a supported DOF's
-    entries point at one extra slot past the end (nnz, n_equations), so the scatter has no
-    branch (D131)."""
+    the equation of every element DOF in the kernel's split DOF order
+    (`kinematics.SPLIT_ORDER`), int32; a supported DOF's entries point at one extra slot past
+    the end (nnz, n_equations), so the scatter has no branch (D131)."""
     positions = pattern.element_positions[:, SPLIT_ORDER][:, :, SPLIT_ORDER]
     equations = pattern.element_equations[:, SPLIT_ORDER]
     positions = np.where(positions < 0, pattern.indices.size, positions).astype(np.int32)
