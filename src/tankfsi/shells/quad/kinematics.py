@@ -28,14 +28,17 @@ The energy is hyperelastic (W = 1/2 int e . S dA), so the tangent
 K = int (B^T C B + sum_i S_i d^2 e_i/dq^2) dA is exact and symmetric; the second derivatives
 are formed as the Hessian of S . e with S fixed (geometric stiffness, module code).
 
-Evaluation (D130, D131): the element works on the covariant strains; everything of the
-reference configuration is computed once per structure (`reference_geometry`): with
+Evaluation (D130, D131, D180, D181): the element works on the covariant strains; everything
+of the reference configuration is computed once per structure (`reference_geometry`): with
 e_local = Tm e_cov, the membrane and bending energies are 1/2 e_cov . (c J Tm^T Cp Tm) e_cov,
 and the MITC4 shear energy summed over the Gauss points is 1/2 gamma_t . A gamma_t in the four
-tying values (A = k G t sum_g J W_g^T W_g). Inside the element loop only the current state is
-formed: directors, the 12 membrane rows (translations), 12 bending and 4 shear rows (all 24
-DOFs, in the split order of SPLIT_ORDER: the four nodes' translations, then their rotations)
-and Ke = B^T (C B) over 2 x 4 register blocks of its upper block triangle.
+tying values (A = k G t sum_g J W_g^T W_g). The directors d_a, their derivatives and the
+director-curvature term of the tangent are the assembly's, once per node and reference
+director (D181). Inside the element loop only the current state is formed: the 12 membrane
+rows (translations), 12 bending and 4 shear rows (all 24 DOFs, in the split order of
+SPLIT_ORDER: the four nodes' translations, then their rotations), on flat 16 x 24 arrays, and
+Ke = B^T (C B) on and above its diagonal 4 x 4 blocks by rank-8 updates along the contiguous
+columns (D180).
 
 Drilling (D103): the strain energy does not depend on the component of psi_a that turns D_a
 about itself; a penalty 1/2 k_d (psi_a . D_a)^2 per element node, k_d = DRILLING D_b A_e/A_e

@@ -4,7 +4,9 @@ and its assembled operators (the `Structure` contract of `coupling.protocols`).
 `QuadShellStructure` evaluates, for a full DOF vector u (node-major (u_x, u_y, u_z, psi_x,
 psi_y, psi_z)), the internal force f_int(u) and the consistent tangent K_T(u) = d f_int/du of the
 MITC4 elements (`kinematics`) on the free equations, the consistent mass and the strain energy,
-assembled by numba loops into the fixed CSR pattern of `shells.assembly`. The equation of
+assembled by numba loops into the fixed CSR pattern of `shells.assembly`: the nodal directors
+and the director-curvature part of K_T once per node and reference director (`director_slots`,
+D181), the element matrices through an int32 map into the CSR data (D131). The equation of
 motion is the paper's Eq. (16), M a + C v + f_int(u) = f, integrated by the shared Newmark.
 """
 
