@@ -21,9 +21,14 @@ change of the machine's load hits both; prints the best and median times, the ra
 REF, the load before and after, and whether both checkouts assemble the same f_int and K_T
 (relative difference).
 
-Measured (2-core Intel Xeon VM, load average 7-10 from other jobs): f_int + K_T 10.6-10.9 ms
-best wall, 8.0-8.1 ms thread CPU time; --baseline f05de60: ratio 0.67 (wall and CPU), f_int
-and K_T the same to 2e-13 / 1e-14 (docs/shells.md, D130-D132).
+After editing a numba kernel, remove the checkout's numba caches (`src/**/__pycache__/*.nbi`,
+`*.nbc`): numba checks only the source file of a cached function, so an `assemble_internal`
+cached before an edit of `kinematics.py` keeps the old element kernel (D182).
+
+Measured (2-core Intel Xeon VM, load average 3-4 from other jobs): f_int + K_T 4.7-5.0 ms
+best wall, 4.9-5.0 ms thread CPU time, f_int alone 1.8 ms; --baseline f86c03b (the D131
+kernel): ratio 0.75 best wall, 0.77 CPU, f_int and K_T the same to 7e-14 / 3e-16
+(docs/shells.md, D130-D132, D180-D182).
 """
 
 from __future__ import annotations
@@ -57,7 +62,7 @@ def structure_bytes(s) -> int:
               s.pattern.indices, s.pattern.element_positions, s.pattern.element_equations,
               s.dofs.equation, *getattr(s, "reference", ()),
               getattr(s, "split_positions", np.zeros(0)),
-              getattr(s, "split_equations", np.zeros(0))]
+              getattr(s, "split_equations", np.zeros(0)), *getattr(s, "slots", ())]
     return sum(a.nbytes for a in arrays)
 
 
