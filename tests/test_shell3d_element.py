@@ -104,6 +104,38 @@ def test_assembly_against_fourth_order_differences_of_the_force(linear):
     assert np.abs(f - s.internal_force(u)).max() <= 1e-13 * np.abs(f).max()
 
 
+@pytest.mark.parametrize("two_parts", [True, False])
+def test_assembly_at_a_fold_with_two_directors_per_node(two_parts):
+    """A strip folded by 90 degrees along a node line: as two parts (each keeps its director
+    at the fold, D101) or as one part (the crease rule gives each element its own normal
+    there). The fold nodes then carry two (or more) directors, i.e. director slots (D181), whose
+    directors and curvature terms are formed once each: the assembled tangent against
+    fourth-order central differences of the force (as above), to 1e-9 of max |K| (measured
+    9e-14 with two parts, 6e-14 with the crease; rotations up to 1.3 rad)."""
+    def fold(s, t):
+        w = 2.0 * t
+        return np.stack([s, np.minimum(w, 1.0), np.maximum(w - 1.0, 0.0)], axis=1)
+    m = g.mapped_grid(fold, 3, 4, 0.02, {"t0": "clamped_edge"})
+    m.points += 0.01 * np.random.default_rng(RNG_SEED).standard_normal(m.points.shape)
+    if two_parts:
+        upright = m.points[m.elements].mean(axis=1)[:, 2] > 0.25
+        m.element_part = np.where(upright, 2, 1)
+        m.parts = {"floor": 1, "upright": 2}
+    s = quad_shell_structure(m, 2e11, 0.3, 7800, {"clamped_edge": "clamped"})
+    n_fold = 4  # the node line at the fold; with the crease rule up to 4 corner normals each
+    assert len(s.slots[1]) == len(m.points) + n_fold if two_parts else \
+        len(s.slots[1]) > len(m.points) + n_fold
+    rng = np.random.default_rng(RNG_SEED + 5)
+    u = s.dofs.expand(1e-2 * rng.standard_normal(s.dofs.n_equations))
+    u.reshape(-1, 6)[:, 3:] *= 50.0
+    u = s.dofs.expand(s.dofs.restrict(u))
+    K = s.tangent(u).toarray()
+    h = 1e-4
+    fd = (4.0 * central_difference(s.internal_force, s, u, h)
+          - central_difference(s.internal_force, s, u, 2.0 * h)) / 3.0
+    assert np.abs(K - fd).max() < 1e-9 * np.abs(K).max()
+
+
 @pytest.mark.parametrize("linear", [False, True])
 def test_force_alone_is_the_force_of_the_force_and_tangent_assembly(linear):
     """`internal_force` (the force-only kernel, D87) equals the force of
