@@ -28,14 +28,17 @@ The energy is hyperelastic (W = 1/2 int e . S dA), so the tangent
 K = int (B^T C B + sum_i S_i d^2 e_i/dq^2) dA is exact and symmetric; the second derivatives
 are formed as the Hessian of S . e with S fixed (geometric stiffness, module code).
 
-Evaluation (D130, D131): the element works on the covariant strains; everything of the
-reference configuration is computed once per structure (`reference_geometry`): with
+Evaluation (D130, D131, D180, D181): the element works on the covariant strains; everything
+of the reference configuration is computed once per structure (`reference_geometry`): with
 e_local = Tm e_cov, the membrane and bending energies are 1/2 e_cov . (c J Tm^T Cp Tm) e_cov,
 and the MITC4 shear energy summed over the Gauss points is 1/2 gamma_t . A gamma_t in the four
-tying values (A = k G t sum_g J W_g^T W_g). Inside the element loop only the current state is
-formed: directors, the 12 membrane rows (translations), 12 bending and 4 shear rows (all 24
-DOFs, in the split order of SPLIT_ORDER: the four nodes' translations, then their rotations)
-and Ke = B^T (C B) over 2 x 4 register blocks of its upper block triangle.
+tying values (A = k G t sum_g J W_g^T W_g). The directors d_a, their derivatives and the
+director-curvature term of the tangent are the assembly's, once per node and reference
+director (D181). Inside the element loop only the current state is formed: the 12 membrane
+rows (translations), 12 bending and 4 shear rows (all 24 DOFs, in the split order of
+SPLIT_ORDER: the four nodes' translations, then their rotations), on flat 16 x 24 arrays, and
+Ke = B^T (C B) on and above its diagonal 4 x 4 blocks by rank-8 updates along the contiguous
+columns (D180).
 
 Drilling (D103): the strain energy does not depend on the component of psi_a that turns D_a
 about itself; a penalty 1/2 k_d (psi_a . D_a)^2 per element node, k_d = DRILLING D_b A_e/A_e
@@ -53,10 +56,11 @@ import math
 import numpy as np
 from numba import njit
 
-from .director import director, hessian_contracted
+from .director import director
 
 SHEAR_CORRECTION = 5.0 / 6.0
 DRILLING = 1.0e-3  # k_d / D_b (D103)
+WIDTH = 24  # element DOFs: the row length of B, CB and Ke in `_material`
 N_STRAINS = 8  # eps11, eps22, 2 eps12, kap11, kap22, 2 kap12, gam1, gam2 (local frame)
 XI_NODES = np.array([-1.0, 1.0, 1.0, -1.0])
 ETA_NODES = np.array([-1.0, -1.0, 1.0, 1.0])
@@ -215,12 +219,15 @@ def reference_arrays(X, h, E, nu):
 @njit(cache=True)
 def workspace():
     """Scratch arrays of the element evaluations, allocated once per assembly (none inside
-    the element loop)."""
+    the element loop). The membrane rows Bm, CBm have 16 rows (the last 4 stay zero) so that
+    `_material` takes both in passes of 8 rows (D180)."""
+    rows = np.zeros((4, 16 * WIDTH))  # Bm, CBm, Bs, CBs flat, and their 16 x WIDTH views
+    Bm, CBm = rows[0].reshape(16, WIDTH), rows[1].reshape(16, WIDTH)
+    Bs, CBs = rows[2].reshape(16, WIDTH), rows[3].reshape(16, WIDTH)
     return (np.zeros((4, 3)), np.zeros((4, 3, 3)), np.zeros(3), np.zeros((4, 3)),
-            np.zeros((4, 3)), np.zeros((12, 12)), np.zeros((12, 12)), np.zeros((16, 24)),
-            np.zeros((16, 24)), np.zeros((8, 3)), np.zeros((4, 3)), np.zeros(4), np.zeros(4),
-            np.zeros(24), np.zeros((4, 4)), np.zeros((4, 4)), np.zeros((4, 3)),
-            np.zeros((3, 3)), np.zeros(6))
+            np.zeros((4, 3)), Bm, CBm, Bs, CBs, np.zeros((8, 3)), np.zeros((4, 3)),
+            np.zeros(4), np.zeros(4), np.zeros(24), np.zeros((4, 4)), np.zeros((4, 4)),
+            np.zeros((4, 3)), np.zeros((3, 3)), np.zeros(6), rows)
 
 
 @njit(cache=True)
@@ -303,14 +310,22 @@ def tying_rows(Xt, u, d, dd, L, Bs, xt, values, w):
 
 
 @njit(cache=True, fastmath=True)
-def element_force_tangent(D, q, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, ws):
-    """Internal force fe (24) and, if `tangent`, tangent Ke (24 x 24) of one element in the
-    split DOF order (translations of the four nodes, then their rotations: SPLIT_ORDER), and
-    its strain energy; q node-major; (Xg, Cg, A, Xt, mod): the element's reference arrays
-    (`reference_geometry`); ws: `workspace()`. tangent=False: the same fe and energy, Ke not
+def element_force_tangent(D, q, d, L, dd, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, V,
+                          ws):
+    """Internal force fe (24) and, if `tangent`, tangent Ke (24 x 24, flat row-major) of one
+    element in the split DOF order (translations of the four nodes, then their rotations:
+    SPLIT_ORDER), and its strain energy; q node-major; (d, L, dd): the nodal directors of
+    `director` at the element's nodes (formed once per node by the assembly, D181); (Xg, Cg,
+    A, Xt, mod): the element's reference arrays (`reference_geometry`); ws: `workspace()`.
+    Ke holds every term but the director curvature v_a . d^2 d_a / d psi_a^2 of the psi_a-psi_a
+    blocks: V[a] gets v_a, and the assembly adds the term once per node for the sum of its
+    elements' v_a (linear in v_a, D181). tangent=False: the same fe and energy, Ke and V not
     touched (the residuals of a Newton with a kept LU, D87)."""
-    d, L, psi, u, dd, Bm, CBm, Bs, CBs, v, xt, values, fq, qs, Guu, Gup, V, H, S = ws
-    nodal_state(D, q, linear, d, L, psi, u, dd)
+    _, _, _, u, _, Bm, _, Bs, _, v, xt, values, fq, qs, Guu, Gup, _, _, S, rows = ws
+    Bmf, CBm, Bsf, CBs = rows[0], rows[1], rows[2], rows[3]  # flat (D180)
+    for a in range(4):
+        for i in range(3):
+            u[a, i] = 0.0 if linear else q[6 * a + i]
     if linear:
         for s in range(24):
             qs[s] = q[SPLIT_ORDER[s]]
@@ -334,18 +349,23 @@ def element_force_tangent(D, q, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, ws)
             S[3 + r] = cb * (C[r, 0] * k0 + C[r, 1] * k1 + C[r, 2] * k2)
         energy += 0.5 * (c0 * S[0] + c1 * S[1] + c2 * S[2] + k0 * S[3] + k1 * S[4]
                          + k2 * S[5])
+        o = r0 * WIDTH
         for j in range(12):
-            fe[j] += Bm[r0, j] * S[0] + Bm[r0 + 1, j] * S[1] + Bm[r0 + 2, j] * S[2]
+            fe[j] += Bmf[o + j] * S[0] + Bmf[o + WIDTH + j] * S[1] \
+                + Bmf[o + 2 * WIDTH + j] * S[2]
         for j in range(24):
-            fe[j] += Bs[r0, j] * S[3] + Bs[r0 + 1, j] * S[4] + Bs[r0 + 2, j] * S[5]
+            fe[j] += Bsf[o + j] * S[3] + Bsf[o + WIDTH + j] * S[4] \
+                + Bsf[o + 2 * WIDTH + j] * S[5]
         if tangent:
             for r in range(3):
+                p, c0, c1, c2 = o + r * WIDTH, cm * C[r, 0], cm * C[r, 1], cm * C[r, 2]
                 for j in range(12):
-                    CBm[r0 + r, j] = cm * (C[r, 0] * Bm[r0, j] + C[r, 1] * Bm[r0 + 1, j]
-                                           + C[r, 2] * Bm[r0 + 2, j])
+                    CBm[p + j] = c0 * Bmf[o + j] + c1 * Bmf[o + WIDTH + j] \
+                        + c2 * Bmf[o + 2 * WIDTH + j]
+                c0, c1, c2 = cb * C[r, 0], cb * C[r, 1], cb * C[r, 2]
                 for j in range(24):
-                    CBs[r0 + r, j] = cb * (C[r, 0] * Bs[r0, j] + C[r, 1] * Bs[r0 + 1, j]
-                                           + C[r, 2] * Bs[r0 + 2, j])
+                    CBs[p + j] = c0 * Bsf[o + j] + c1 * Bsf[o + WIDTH + j] \
+                        + c2 * Bsf[o + 2 * WIDTH + j]
             if not linear:
                 _gauss_geometric(g, S, v, Guu, Gup, V)
     tying_rows(Xt, u, d, dd, L, Bs, xt, values, v)
@@ -356,21 +376,24 @@ def element_force_tangent(D, q, Xg, Cg, A, Xt, mod, linear, tangent, fe, Ke, ws)
         fq[t] = A[t, 0] * values[0] + A[t, 1] * values[1] + A[t, 2] * values[2] \
             + A[t, 3] * values[3]
         energy += 0.5 * values[t] * fq[t]
+    o = 12 * WIDTH
     for j in range(24):
-        fe[j] += Bs[12, j] * fq[0] + Bs[13, j] * fq[1] + Bs[14, j] * fq[2] + Bs[15, j] * fq[3]
+        fe[j] += Bsf[o + j] * fq[0] + Bsf[o + WIDTH + j] * fq[1] \
+            + Bsf[o + 2 * WIDTH + j] * fq[2] + Bsf[o + 3 * WIDTH + j] * fq[3]
     energy += _drilling_force(D, q, kd, fe)
     if not tangent:
         return energy
     for t in range(4):
+        p, a0, a1, a2, a3 = (12 + t) * WIDTH, A[t, 0], A[t, 1], A[t, 2], A[t, 3]
         for j in range(24):
-            CBs[12 + t, j] = A[t, 0] * Bs[12, j] + A[t, 1] * Bs[13, j] + A[t, 2] * Bs[14, j] \
-                + A[t, 3] * Bs[15, j]
-    Ke[:, :] = 0.0
+            CBs[p + j] = a0 * Bsf[o + j] + a1 * Bsf[o + WIDTH + j] + a2 * Bsf[o + 2 * WIDTH + j] \
+                + a3 * Bsf[o + 3 * WIDTH + j]
+    Ke[:] = 0.0
     if not linear:
         _tying_geometric(fq, xt, Gup, V)
-        _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke)
+        _add_geometric(L, Guu, Gup, Ke)
     _drilling_tangent(D, kd, Ke)
-    _material(Bm, CBm, Bs, CBs, Ke)
+    _material(Bmf, CBm, Bsf, CBs, Ke)
     return energy
 
 
@@ -383,49 +406,37 @@ def _row_dot(row, x, n):
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _block(B, CB, rows, i, j, Ke, add):
-    """Ke[i:i+2, j:j+4] (+)= B[:rows, i:i+2]^T CB[:rows, j:j+4], in eight scalar accumulators
-    (the compiler packs them into two vector registers)."""
-    a0 = a1 = a2 = a3 = c0 = c1 = c2 = c3 = 0.0
-    for r in range(rows):
-        b, e, c = B[r, i], B[r, i + 1], CB[r]
-        x0, x1, x2, x3 = c[j], c[j + 1], c[j + 2], c[j + 3]
-        a0 += b * x0
-        a1 += b * x1
-        a2 += b * x2
-        a3 += b * x3
-        c0 += e * x0
-        c1 += e * x1
-        c2 += e * x2
-        c3 += e * x3
-    if add:
-        a0 += Ke[i, j]
-        a1 += Ke[i, j + 1]
-        a2 += Ke[i, j + 2]
-        a3 += Ke[i, j + 3]
-        c0 += Ke[i + 1, j]
-        c1 += Ke[i + 1, j + 1]
-        c2 += Ke[i + 1, j + 2]
-        c3 += Ke[i + 1, j + 3]
-    Ke[i, j], Ke[i, j + 1], Ke[i, j + 2], Ke[i, j + 3] = a0, a1, a2, a3
-    Ke[i + 1, j], Ke[i + 1, j + 1], Ke[i + 1, j + 2], Ke[i + 1, j + 3] = c0, c1, c2, c3
+def _rank8(B, CB, r, n, Ke):
+    """Ke[i, j] += sum over the rows s = r..r+7 of B[s, i] CB[s, j], for i, j < n on and
+    above the diagonal 4 x 4 blocks (j >= 4 (i // 4)). Flat row-major arrays of row length
+    WIDTH (a compile-time stride) and the contiguous j innermost: the loop vectoriser packs
+    it (D180)."""
+    for i in range(n):
+        o = r * WIDTH + i
+        b0, b1, b2, b3 = B[o], B[o + WIDTH], B[o + 2 * WIDTH], B[o + 3 * WIDTH]
+        b4, b5, b6, b7 = B[o + 4 * WIDTH], B[o + 5 * WIDTH], B[o + 6 * WIDTH], B[o + 7 * WIDTH]
+        for j in range((i // 4) * 4, n):
+            o = r * WIDTH + j
+            Ke[i * WIDTH + j] += (b0 * CB[o] + b1 * CB[o + WIDTH] + b2 * CB[o + 2 * WIDTH]
+                                  + b3 * CB[o + 3 * WIDTH] + b4 * CB[o + 4 * WIDTH]
+                                  + b5 * CB[o + 5 * WIDTH] + b6 * CB[o + 6 * WIDTH]
+                                  + b7 * CB[o + 7 * WIDTH])
 
 
 @njit(cache=True, fastmath=True)
 def _material(Bm, CBm, Bs, CBs, Ke):
     """Ke += Bs^T CBs (the 12 bending and 4 shear rows, all DOFs) + Bm^T CBm (the 12
-    membrane rows, translations only; C symmetric) on and above the diagonal 4 x 4 blocks, in
-    2 x 4 blocks; then the lower triangle is mirrored from the upper one (D131): of the other
-    terms of Ke only their upper part counts."""
-    for i in range(0, 24, 2):
-        for j in range((i // 4) * 4, 24, 4):
-            _block(Bs, CBs, 16, i, j, Ke, True)
-    for i in range(0, 12, 2):
-        for j in range((i // 4) * 4, 12, 4):
-            _block(Bm, CBm, 12, i, j, Ke, True)
+    membrane rows and 4 zero rows, translations only; C symmetric) on and above the diagonal
+    4 x 4 blocks, in rank-8 updates (`_rank8`); then the lower triangle is mirrored from the
+    upper one (D131): of the other terms of Ke only their upper part counts. All arrays flat
+    (16 x WIDTH, WIDTH x WIDTH row-major)."""
+    _rank8(Bs, CBs, 0, 24, Ke)
+    _rank8(Bs, CBs, 8, 24, Ke)
+    _rank8(Bm, CBm, 0, 12, Ke)
+    _rank8(Bm, CBm, 8, 12, Ke)
     for i in range(4, 24):
         for j in range((i // 4) * 4):
-            Ke[i, j] = Ke[j, i]
+            Ke[i * WIDTH + j] = Ke[j * WIDTH + i]
 
 
 @njit(cache=True, fastmath=True)
@@ -460,25 +471,21 @@ def _tying_geometric(fq, xt, Gup, V):
 
 
 @njit(cache=True, fastmath=True)
-def _add_geometric(q, D, L, Guu, Gup, V, H, psi, Ke):
-    """The geometric stiffness into a zeroed Ke (split order): Guu[a, b] I (u_a, u_b),
-    Gup[a, b] L_b (u_a, psi_b), and v_a . d^2 d_a / d psi_a^2 (psi_a, psi_a); the (psi_b, u_a)
-    transpose lies below the diagonal blocks, where `_material` mirrors Ke."""
+def _add_geometric(L, Guu, Gup, Ke):
+    """The geometric stiffness into a zeroed Ke (split order): Guu[a, b] I (u_a, u_b) and
+    Gup[a, b] L_b (u_a, psi_b); the (psi_b, u_a) transpose lies below the diagonal blocks,
+    where `_material` mirrors Ke. The psi_a-psi_a term v_a . d^2 d_a / d psi_a^2 is the
+    assembly's (`element_force_tangent`, D181)."""
     for a in range(4):
         for i in range(3):
             r = 3 * a + i
             for b in range(4):
                 w = Gup[a, b]
-                Ke[r, 3 * b + i] = Guu[a, b]
-                Ke[r, 12 + 3 * b] = w * L[b, i, 0]
-                Ke[r, 13 + 3 * b] = w * L[b, i, 1]
-                Ke[r, 14 + 3 * b] = w * L[b, i, 2]
-        for i in range(3):
-            psi[i] = q[6 * a + 3 + i]
-        hessian_contracted(psi, D[a], V[a], H)
-        for i in range(3):
-            for j in range(3):
-                Ke[12 + 3 * a + i, 12 + 3 * a + j] = H[i, j]
+                o = r * WIDTH + 3 * b
+                Ke[o + i] = Guu[a, b]
+                Ke[o + 12] = w * L[b, i, 0]
+                Ke[o + 13] = w * L[b, i, 1]
+                Ke[o + 14] = w * L[b, i, 2]
 
 
 @njit(cache=True)
@@ -500,7 +507,7 @@ def _drilling_tangent(D, kd, Ke):
         r = 12 + 3 * a
         for i in range(3):
             for j in range(3):
-                Ke[r + i, r + j] += kd * D[a, i] * D[a, j]
+                Ke[(r + i) * WIDTH + r + j] += kd * D[a, i] * D[a, j]
 
 
 @njit(cache=True)
