@@ -119,6 +119,24 @@ def test_fields_have_a_mesh_per_remesh(runs):
     assert meshes[:2] == ["fields_mesh.h5"] * 2 and meshes[2:] == ["fields_mesh_1.h5"] * 3
 
 
+def test_the_projected_transfer_removes_divergence(tmp_path):
+    """remesh_transfer = 'l2-projected' (D128): the run completes, and the transferred field's
+    discrete divergence is below the L2 transfer's alone."""
+    from tankfsi.fuel.transfer import discrete_divergence
+    from tankfsi.remeshing import remesh_model
+
+    out = {}
+    for transfer in ("l2", "l2-projected"):
+        case = load_case(CASES / "quick.toml", ["numerics.end_time=0.002",
+                                                f"numerics.remesh_transfer={transfer}"])
+        model = build_model(case)
+        run_steps(model, 0.002, [], lambda info: None)
+        event, _ = remesh_model(model, "forced")
+        assert event.accepted
+        out[transfer] = np.abs(discrete_divergence(model.fuel, model.fuel.state.v)).sum()
+    assert out["l2-projected"] < out["l2"]
+
+
 def test_a_step_that_would_fold_is_retaken_on_a_new_mesh(monkeypatch):
     """The ALE step refuses the mesh once (as before a fold): the loop remeshes the state of
     t^n and takes the step again; a second refusal at the same time stops the run."""

@@ -245,6 +245,11 @@ class Numerics(Section):
         "'auto' remeshes, - (D126)")
     remesh_every: int = Field(
         0, ge=0, description="also remesh after every N ALE smoothing events (0: off)")
+    remesh_transfer: Literal["l2", "l2-projected"] = Field(
+        "l2", description="how a remesh moves v and p to the new mesh (D128): 'l2' = the L2 "
+        "projection onto the new Q1 space (the next step's pressure equation removes the "
+        "divergence the transfer adds, as every step does); 'l2-projected' = then one "
+        "projection with the pressure operator of Eq. (A9)")
     remesh_times: list[Annotated[float, Field(ge=0)]] = Field(
         [], description="remesh at the end of the first step reaching each of these times, s "
         "(forced remeshing: checks and diagnostics)")

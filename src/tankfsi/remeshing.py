@@ -6,9 +6,8 @@ One remesh, between two steps (the state of t^n, D125):
      (`mesh.remesh.remesh_fuel`, D142), so the wetted nodes still meet the shell nodes;
   2. everything built on the fuel mesh built again (`model.replace_fuel_mesh`: ALE motion,
      fuel solver and its fixed sparsity patterns, wall levels, interface, coupling scheme);
-  3. v^n and v^{n-1} by the L2 projection onto the new Q1 space, then projected divergence
-     free with the pressure operator of Eq. (A9) (`fuel.transfer`), p^{n-1/2} by the L2
-     projection (D128);
+  3. v^n, v^{n-1} and p^{n-1/2} by the L2 projection onto the new Q1 space (`fuel.transfer`;
+     optionally then a projection with the pressure operator of Eq. (A9), D128);
   4. the event logged: time, cause, quality, kinetic energy and volume before and after.
 When (`RemeshRule`, D126): the min scaled Jacobian of a step's mesh below
 `numerics.remesh_quality` (and below 0.8 of its value just after the last remesh, so that a
@@ -136,10 +135,10 @@ def _quality(mesh) -> float:
 
 def transfer_state(model: Model, old_cells: np.ndarray, old: FuelState, kept: np.ndarray,
                    t_prev: float) -> None:
-    """The fuel state of t^n on the model's new mesh (D128): v^n and v^{n-1} by the L2
-    projection (kept nodes keep their values) and then projected divergence free (with the
-    wall velocities of their levels), p^{n-1/2} by the L2 projection; the nodes at the new
-    mesh's own positions."""
+    """The fuel state of t^n on the model's new mesh (D128): v^n, v^{n-1} and p^{n-1/2} by the
+    L2 projection (kept nodes keep their values); with `remesh_transfer = 'l2-projected'` the
+    velocities then projected with the H of Eq. (A9) (with the wall velocities of their
+    levels); the nodes at the new mesh's own positions."""
     fuel = model.fuel
     mesh = fuel.mesh
     x = mesh.points
@@ -148,9 +147,10 @@ def transfer_state(model: Model, old_cells: np.ndarray, old: FuelState, kept: np
         return project_l2(old.points, old_cells, values, x, mesh.cells, kept, mesh.space)
 
     fuel.state = FuelState(old.t, x.copy(), moved(old.v), moved(old.v_prev), moved(old.p))
-    v = project_divergence_free(fuel, fuel.state.v, old.t)
-    v_prev = project_divergence_free(fuel, fuel.state.v_prev, t_prev)
-    fuel.state = FuelState(old.t, x.copy(), v, v_prev, fuel.state.p)
+    if model.case.numerics.remesh_transfer == "l2-projected":
+        v = project_divergence_free(fuel, fuel.state.v, old.t)
+        v_prev = project_divergence_free(fuel, fuel.state.v_prev, t_prev)
+        fuel.state = FuelState(old.t, x.copy(), v, v_prev, fuel.state.p)
 
 
 def _old_to_new(kept: np.ndarray, old_points: np.ndarray, new_points: np.ndarray) -> np.ndarray:
