@@ -13,7 +13,8 @@ When (`RemeshRule`, D126): the min scaled Jacobian of a step's mesh below
 `numerics.remesh_quality` (and below 0.8 of its value just after the last remesh, so that a
 domain that cannot be meshed better is not remeshed every step), a step that would fold the
 mesh (the step is then taken again on the new mesh), every `remesh_every` smoothing events, or
-at `remesh_times`. A remesh for quality that does not give a better mesh is not kept, nor one
+at `remesh_times`. A remesh for quality that does not give a better mesh is not kept, nor a
+new mesh under MIN_QUALITY whatever the cause, nor one
 gmsh could not make all of quadrilaterals (the run goes on with its mesh and tries again below
 0.8 of its quality; only a step that would fold stops the run if no mesh can be made).
 """
@@ -36,6 +37,7 @@ from .model import Model, replace_fuel_mesh
 log = logging.getLogger("tankfsi.remeshing")
 
 HYSTERESIS = 0.8  # a quality remesh needs the mesh below this fraction of its last remesh's
+MIN_QUALITY = 0.1  # no new mesh is kept below this min scaled Jacobian (2x D35's fold limit)
 
 
 @dataclass
@@ -106,7 +108,8 @@ def remesh_model(model: Model, cause: str) -> tuple[RemeshEvent, np.ndarray | No
         log.warning("remeshing at t = %.6g s (%s) failed, the mesh is kept: %s", st.t, cause, err)
         mesh, kept = None, None
     quality = _quality(mesh) if mesh is not None else 0.0
-    keep = mesh is not None and (cause != "quality" or quality > before[0])
+    keep = mesh is not None and quality >= MIN_QUALITY and (cause != "quality"
+                                                           or quality > before[0])
     nodes_after = len(mesh.points) if mesh is not None else 0
     event = RemeshEvent(st.t, cause, keep, before[0], quality, before[1], before[1], before[2],
                         before[2], len(old_mesh.points), nodes_after)

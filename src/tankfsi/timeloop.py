@@ -180,6 +180,7 @@ def run_steps(model: Model, end_time: float, stops: list[float],
 def _remesh(model: Model, cause: str, on_remesh: OnRemesh) -> None:
     try:
         event, to_new = remesh_model(model, cause)
-    except (RemeshError, ValueError) as err:
-        raise RunDiverged(divergence_message(model, model.fuel.state.t, str(err))) from None
+    except (RemeshError, ValueError) as err:  # the remesher says what failed and where
+        raise RunDiverged(divergence_message(model, model.fuel.state.t, str(err),
+                                             advice=False)) from None
     on_remesh(event, to_new)
