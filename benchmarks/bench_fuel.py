@@ -5,7 +5,7 @@ sloshing mode as initial state so the ALE mesh moves every step (the pressure ma
 every step: the kept-factorization + CG path is measured, not only the fixed-mesh direct
 solve). Time step: the paper's Eq. (37). Prints machine, command and ms/step per phase.
 
-    /work/venv/bin/python benchmarks/bench_fuel.py [--steps N] [--element-size H]
+    python benchmarks/bench_fuel.py [--steps N] [--element-size H]
 """
 
 from __future__ import annotations

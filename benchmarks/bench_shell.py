@@ -1,6 +1,6 @@
 """Benchmark: assembling and factoring the axisymmetric shell, and one Newton iteration.
 
-    /work/venv/bin/python benchmarks/bench_shell.py [n_elements]
+    python benchmarks/bench_shell.py [n_elements]
 
 Builds a clamped plate + wall + top meridian of about 1,000 DOFs (default 340 elements), loads
 it with the follower hydrostatic-like pressure, and times (best of many repeats, after JIT

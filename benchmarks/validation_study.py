@@ -15,7 +15,7 @@ summary, plots) under --out. Printed too: the hand estimates quoted in docs/vali
 stress by definition (surface, mid-surface, through-thickness Gauss points); with --energy the
 energy balance of the three paper cases (tankfsi.energy).
 
-    OMP_NUM_THREADS=1 /work/venv/bin/python benchmarks/validation_study.py [--out DIR]
+    OMP_NUM_THREADS=1 python benchmarks/validation_study.py [--out DIR]
         [--only NAME ...] [--reuse] [--stress] [--energy] [--end-time T]
 """
 
@@ -278,7 +278,8 @@ def stress_definitions(name: str) -> dict:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("/tmp/val5/study"))
+    parser.add_argument("--out", type=Path, default=Path("validation-study"),
+                        help="folder of the run folders (default: ./validation-study)")
     parser.add_argument("--only", nargs="*", choices=list(RUNS), default=list(RUNS))
     parser.add_argument("--end-time", type=float, default=None, help="override (quick check)")
     parser.add_argument("--reuse", action="store_true", help="read finished runs' JSON")
