@@ -63,16 +63,16 @@ def test_history_is_continuous_across_the_remesh(runs):
     """Against the run without the remesh: the rows up to the remesh the same (to 1e-7 of the
     column's largest value, the Newton tolerance: the checkpoint at step 40 drops cached
     factorizations, a round-off change); after it the
-    bottom-centre deflection within 0.5% of its peak (issue 13) and the peak within 0.5%; the
-    pressure at the bottom centre within 5% of its peak (the coarse quick mesh: the transfer
-    moves the pressure most)."""
+    bottom-centre deflection within 0.5% of its peak (issue 13; measured 0.34%) and the peak
+    within 0.5%; the pressure at the bottom centre within 3% of its peak (measured 2.3% on the
+    coarse quick mesh: the transfer moves the pressure most)."""
     plain, forced = runs
     a, b = read_history(plain / "history.csv"), read_history(forced / "history.csv")
     t = np.array(a["time_s"])
     assert np.array_equal(t, b["time_s"])
     before = t < REMESH_AT * (1 - 1e-9)
     for column, tolerance in (("bottom_centre_displacement_m", 5e-3),
-                              ("bottom_centre_pressure_Pa", 5e-2)):
+                              ("bottom_centre_pressure_Pa", 3e-2)):
         x, y = np.array(a[column]), np.array(b[column])
         assert np.abs(x[before] - y[before]).max() <= 1e-7 * np.abs(x).max(), column
         assert np.abs(x - y).max() <= tolerance * np.abs(x).max(), column

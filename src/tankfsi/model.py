@@ -108,8 +108,7 @@ def replace_fuel_mesh(model: Model, mesh: FuelMesh, kept: np.ndarray) -> None:
     old = model.scheme
     scheme = type(old)(fuel, model.partner, interface, old.options)
     scheme.factorizations = getattr(old, "factorizations", 0)
-    to_new = np.full(len(model.fuel_mesh.points), -1, dtype=np.int64)
-    to_new[kept[kept >= 0]] = np.flatnonzero(kept >= 0)
+    to_new = kept_inverse(kept, len(model.fuel_mesh.points))
     shell_mesh = dataclasses.replace(model.shell_mesh,
                                      fuel_nodes=to_new[model.shell_mesh.fuel_nodes])
     log = model.remeshing
@@ -117,6 +116,13 @@ def replace_fuel_mesh(model: Model, mesh: FuelMesh, kept: np.ndarray) -> None:
     log.origin = np.where(kept >= 0, origin[np.maximum(kept, 0)], -1)
     model.fuel_mesh, model.shell_mesh, model.ale, model.wall = mesh, shell_mesh, ale, wall
     model.fuel, model.interface, model.scheme = fuel, interface, scheme
+
+
+def kept_inverse(kept: np.ndarray, n_old: int) -> np.ndarray:
+    """Each old node's new node where it is kept (kept[i]: new node i's old node), else -1."""
+    to_new = np.full(n_old, -1, dtype=np.int64)
+    to_new[kept[kept >= 0]] = np.flatnonzero(kept >= 0)
+    return to_new
 
 
 def _kept_rows(values: np.ndarray, kept: np.ndarray) -> np.ndarray:

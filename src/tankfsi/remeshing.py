@@ -30,11 +30,11 @@ from scipy.spatial import cKDTree
 from .cells.measures import min_scaled_jacobian
 from .energy import fuel_kinetic_energy
 from .fuel import FuelState
-from .fuel.transfer import project_divergence_free, project_l2
+from .fuel.transfer import divergence_projector, project_l2
 from .mesh.remesh import RemeshError, remesh_fuel
-from .model import Model, replace_fuel_mesh
+from .model import Model, kept_inverse, replace_fuel_mesh
 
-log = logging.getLogger("tankfsi.remeshing")
+logger = logging.getLogger("tankfsi.remeshing")
 
 HYSTERESIS = 0.8  # a quality remesh needs the mesh below this fraction of its last remesh's
 MIN_QUALITY = 0.1  # no new mesh is kept below this min scaled Jacobian (2x D35's fold limit)
@@ -78,15 +78,15 @@ class RemeshRule:
         """'' or the cause of a remesh after the step that ended at t."""
         if not self.enabled:
             return ""
-        log_ = model.remeshing
-        log_.smoothing_since += int(smoothed)
+        log = model.remeshing
+        log.smoothing_since += int(smoothed)
         if self.pending and t >= self.pending[0] * (1 - 1e-12):
             while self.pending and t >= self.pending[0] * (1 - 1e-12):
                 self.pending.pop(0)
             return "forced"
-        if self.every and log_.smoothing_since >= self.every:
+        if self.every and log.smoothing_since >= self.every:
             return "every"
-        if quality < min(self.floor, HYSTERESIS * log_.reference_quality):
+        if quality < min(self.floor, HYSTERESIS * log.reference_quality):
             return "quality"
         return ""
 
@@ -95,38 +95,38 @@ def remesh_model(model: Model, cause: str) -> tuple[RemeshEvent, np.ndarray | No
     """Remesh the model's fuel domain at its current state (module docstring). Returns the
     event and, if the new mesh is kept, each old node's new node (its own where kept, else
     the nearest: probes follow it)."""
-    old_mesh, st, ale = model.fuel_mesh, model.fuel.state, model.ale
-    before = (ale.measure(st.points).min_scaled_jacobian, fuel_kinetic_energy(model.fuel),
-              ale.volume(st.points))
-    log_ = model.remeshing
-    log_.smoothing_since = 0
+    old_mesh, st, ale, log = model.fuel_mesh, model.fuel.state, model.ale, model.remeshing
+    quality_before = ale.measure(st.points).min_scaled_jacobian
+    energy_before, volume_before = fuel_kinetic_energy(model.fuel), ale.volume(st.points)
+    log.smoothing_since = 0
     try:
         mesh, kept = remesh_fuel(old_mesh, st.points)
     except RemeshError as err:
         if cause == "inversion":  # the step cannot go on without a new mesh
             raise RemeshError(f"remeshing at t = {st.t:.6g} s ({cause}) failed: {err}") from None
-        log.warning("remeshing at t = %.6g s (%s) failed, the mesh is kept: %s", st.t, cause, err)
+        logger.warning("remeshing at t = %.6g s (%s) failed, the mesh is kept: %s", st.t, cause,
+                       err)
         mesh, kept = None, None
     quality = _quality(mesh) if mesh is not None else 0.0
     keep = mesh is not None and quality >= MIN_QUALITY and (cause != "quality"
-                                                           or quality > before[0])
-    nodes_after = len(mesh.points) if mesh is not None else 0
-    event = RemeshEvent(st.t, cause, keep, before[0], quality, before[1], before[1], before[2],
-                        before[2], len(old_mesh.points), nodes_after)
+                                                           or quality > quality_before)
+    event = RemeshEvent(st.t, cause, keep, quality_before, quality, energy_before,
+                        energy_before, volume_before, volume_before, len(old_mesh.points),
+                        len(mesh.points) if mesh is not None else 0)
     if not keep:
-        log_.reference_quality = before[0]
-        log_.events.append(asdict(event))
+        log.reference_quality = quality_before
+        log.events.append(asdict(event))
         return event, None
     t_prev = model.wall.levels[0][0]
     replace_fuel_mesh(model, mesh, kept)
     transfer_state(model, old_mesh.cells, st, kept, t_prev)
     to_new = _old_to_new(kept, st.points, mesh.points)
-    log_.node_map = to_new if log_.node_map is None else to_new[log_.node_map]
-    log_.reference_quality = quality
+    log.node_map = to_new if log.node_map is None else to_new[log.node_map]
+    log.reference_quality = quality
     event.kinetic_energy_after = fuel_kinetic_energy(model.fuel)
     event.volume_after = model.ale.volume(model.fuel.state.points)
-    log_.events.append(asdict(event))
-    log.info(event.describe())
+    log.events.append(asdict(event))
+    logger.info(event.describe())
     return event, to_new
 
 
@@ -151,15 +151,14 @@ def transfer_state(model: Model, old_cells: np.ndarray, old: FuelState, kept: np
 
     fuel.state = FuelState(old.t, x.copy(), moved(old.v), moved(old.v_prev), moved(old.p))
     if model.case.numerics.remesh_transfer == "l2-projected":
-        v = project_divergence_free(fuel, fuel.state.v, old.t)
-        v_prev = project_divergence_free(fuel, fuel.state.v_prev, t_prev)
+        project = divergence_projector(fuel)
+        v, v_prev = project(fuel.state.v, old.t), project(fuel.state.v_prev, t_prev)
         fuel.state = FuelState(old.t, x.copy(), v, v_prev, fuel.state.p)
 
 
 def _old_to_new(kept: np.ndarray, old_points: np.ndarray, new_points: np.ndarray) -> np.ndarray:
     """Each old node's new node: the same node where kept, else the nearest new node."""
-    to_new = np.full(len(old_points), -1, dtype=np.int64)
-    to_new[kept[kept >= 0]] = np.flatnonzero(kept >= 0)
+    to_new = kept_inverse(kept, len(old_points))
     lost = np.flatnonzero(to_new < 0)
     if len(lost):
         to_new[lost] = cKDTree(new_points).query(old_points[lost])[1]

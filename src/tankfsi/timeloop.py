@@ -118,16 +118,14 @@ def dry_baffle_check(model: Model) -> Callable[[float], None]:
     the free surface under one (r at least its hole radius) rises to its lower face, which the
     model does not handle. The baffles are looked up once, the surface nodes once per mesh."""
     dry = model.case.geometry().dry_baffles() if model.space.dim == 2 else []
-    surface: dict[int, np.ndarray] = {}
+    cached = [None, None]  # the mesh the surface nodes are of, and the nodes
 
     def check(t: float) -> None:
         if not dry:
             return
-        mesh = model.fuel_mesh
-        if id(mesh) not in surface:  # the first mesh, or a remeshed one
-            surface.clear()
-            surface[id(mesh)] = mesh.boundary_nodes("free_surface")
-        x = model.fuel.state.points[surface[id(mesh)]]
+        if cached[0] is not model.fuel_mesh:  # the first mesh, or a remeshed one
+            cached[:] = model.fuel_mesh, model.fuel_mesh.boundary_nodes("free_surface")
+        x = model.fuel.state.points[cached[1]]
         for k, b in dry:
             under = x[x[:, 0] >= b.hole_radius, 1]
             if len(under) and under.max() >= b.height - 0.5 * b.thickness:

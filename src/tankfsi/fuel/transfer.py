@@ -133,19 +133,30 @@ def inverse_bilinear(X: np.ndarray, target: np.ndarray, iterations: int = 12) ->
 
 def project_divergence_free(solver, v: np.ndarray, t: float) -> np.ndarray:
     """One projection of v on the solver's current mesh (module docstring)."""
+    return divergence_projector(solver)(v, t)
+
+
+def divergence_projector(solver):
+    """The projection of `project_divergence_free` as a function of (v, t), its H assembled and
+    factored once for every field projected on the same mesh."""
     mesh, x = solver.mesh, solver.state.points
     geom = cell_geometry(x, mesh.cells, mesh.space)
-    zero, g0 = np.zeros_like(v), np.zeros_like(geom.points)
-    divergence = pressure_terms(mesh.cells, geom, v, v, zero, g0).GT_v
+    g0 = np.zeros_like(geom.points)
     laplace = PressureSolver(NodalPattern.of_cells(mesh.cells, len(x)),
                              solver.pboundary.dirichlet)
     laplace.assemble(H_element_matrices(geom, 1.0))
-    phi, _ = laplace.solve(-divergence, np.zeros(len(x)))
-    gradient = momentum_terms(mesh.cells, geom, zero, zero, zero, phi, g0, 0.0, 1.0).G_p
-    out = v + gradient / F_lumped(mesh.cells, geom, len(x))[:, None]
+    F = F_lumped(mesh.cells, geom, len(x))[:, None]
     normals = facet_quadrature(x, mesh.facets, mesh.space).normal
-    solver.constraints.apply(out, solver.wall.velocity(t), normals)
-    return out
+
+    def project(v: np.ndarray, t: float) -> np.ndarray:
+        zero = np.zeros_like(v)
+        divergence = pressure_terms(mesh.cells, geom, v, v, zero, g0).GT_v
+        phi, _ = laplace.solve(-divergence, np.zeros(len(x)))
+        gradient = momentum_terms(mesh.cells, geom, zero, zero, zero, phi, g0, 0.0, 1.0).G_p
+        out = v + gradient / F
+        solver.constraints.apply(out, solver.wall.velocity(t), normals)
+        return out
+    return project
 
 
 def discrete_divergence(solver, v: np.ndarray) -> np.ndarray:

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..runfolder import atomic_path
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: remeshed fuel meshes, flow stages of any mesh (D125)
 
 
 def save_checkpoint(path: Path, state: dict[str, np.ndarray | float | int]) -> Path:

@@ -73,11 +73,14 @@ class XdmfSeries:
             h5["topology"] = topology
             for name, values in cell_data.items():
                 h5[f"cell/{name}"] = values
-        self.meshes[self.mesh_file.name] = self._sizes(self.mesh_file)
+        self.meshes[self.mesh_file.name] = {
+            "points": len(points), "cells": n_cells, "topology": len(topology),
+            "cell_data": {name: (v.shape, v.dtype) for name, v in cell_data.items()}}
         self.n_points = len(points)
 
     @staticmethod
     def _sizes(mesh_file: Path) -> dict:
+        """The sizes `new_mesh` records, read back from a mesh file (a restart)."""
         with h5py.File(mesh_file, "r") as h5:
             return {"points": h5["points"].shape[0], "cells": int(h5.attrs["cells"]),
                     "topology": h5["topology"].shape[0],
