@@ -94,3 +94,6 @@ def test_solver_defaults_by_space():
     assert CARTESIAN_3D.solver_choice("pressure", "auto") == "lu-cg"
     assert CARTESIAN_3D.solver_choice("coupled", "auto") == "block-lu"
     assert CARTESIAN_3D.solver_choice("coupled", "schur") == "schur"
+    # D183: METIS nested dissection for the 3D factorizations, SuperLU's minimum degree in 2D
+    assert AXISYMMETRIC.solver_choice("ordering", "auto") == "mmd"
+    assert CARTESIAN_3D.solver_choice("ordering", "auto") == "nested-dissection"

@@ -268,6 +268,12 @@ class Numerics(Section):
         "(schur-krylov), the pressure solves by numerics.pressure_solver; 'auto' = block-lu "
         "(D92, D115, D119)"
     )
+    lu_ordering: Literal["auto", "mmd", "nested-dissection"] = Field(
+        "auto", description="fill-reducing ordering of the sparse LU factorizations of the "
+        "coupled block system and of the pressure equation: SuperLU's minimum degree (mmd) or "
+        "METIS nested dissection; 'auto' = mmd in the axisymmetric model, nested-dissection "
+        "in 3D (D183)"
+    )
     structure_model: Literal["nonlinear", "linear", "elastic_piston", "rigid"] = Field(
         "nonlinear", description="geometrically nonlinear shells, the linear Eq. (16), the "
         "elastic-piston verification model (rigid tank, bottom = rigid disc on a spring), or "

@@ -83,7 +83,8 @@ def build_model(case: Case) -> Model:
                               n.newton_tolerance, n.newton_max_iterations,
                               refresh=refresh, factorization_cost=cost,
                               linear_solver=space.solver_choice("coupled", n.coupled_solver),
-                              pressure_method=space.solver_choice("pressure", n.pressure_solver))
+                              pressure_method=space.solver_choice("pressure", n.pressure_solver),
+                              ordering=space.solver_choice("ordering", n.lu_ordering))
     scheme = SCHEMES[case.numerics.coupling](fuel, partner, built.interface, options)
     model = Model(case, fuel_mesh, shell_mesh, fuel, ale, partner, built.interface, wall,
                   scheme, built.structure, built.response)

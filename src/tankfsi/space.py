@@ -34,7 +34,7 @@ class Space:
     cell_type: str  # meshio name of the fuel cells
     facet_type: str  # meshio name of the boundary facets and shell elements
     axisymmetric: bool
-    default_solvers: tuple[tuple[str, str], ...]  # ('pressure' | 'coupled', name) for 'auto'
+    default_solvers: tuple[tuple[str, str], ...]  # ('pressure' | 'coupled' | 'ordering', name)
 
     def solver_choice(self, kind: str, name: str) -> str:
         """The linear solver `name` of a case, or this space's default for 'auto' (D92)."""
@@ -87,7 +87,7 @@ class Space:
 class Axisymmetric(Space):
     def __init__(self):
         super().__init__("axisymmetric", 2, 1, ("r", "z"), "quad", "line", True,
-                         (("pressure", "lu-cg"), ("coupled", "block-lu")))
+                         (("pressure", "lu-cg"), ("coupled", "block-lu"), ("ordering", "mmd")))
 
     def measure(self, x):
         return TWO_PI * np.asarray(x)[..., 0]
@@ -123,7 +123,8 @@ class Axisymmetric(Space):
 class Cartesian3D(Space):
     def __init__(self):
         super().__init__("3d", 3, 2, ("x", "y", "z"), "hexahedron", "quad", False,
-                         (("pressure", "lu-cg"), ("coupled", "block-lu")))  # D115, D119
+                         (("pressure", "lu-cg"), ("coupled", "block-lu"),
+                          ("ordering", "nested-dissection")))  # D115, D119, D183
 
     def measure(self, x):
         return np.ones(np.asarray(x).shape[:-1])

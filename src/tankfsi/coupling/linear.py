@@ -5,9 +5,11 @@ the consistent initial state solve
     [[A,      c B],   [dp]   [r_f]        A = H_ff (+ the compressible pressure mass),
      [-B^T,   S  ]] . [dx] = [r_s]        B = (B T)_f, S = the structure block (K_eff or M)
 
-- `block-lu`: one sparse LU of the whole block matrix, minimum degree on J + J^T with
-  diagonal pivots (D86: a third less fill than COLAMD with partial pivoting, solves 3x
-  faster on the paper's meshes);
+- `block-lu`: one sparse LU of the whole block matrix with diagonal pivots, in the ordering of
+  `numerics.lu_ordering` (`tankfsi.sparse_lu`): minimum degree on J + J^T in the axisymmetric
+  model (D86: a third less fill than COLAMD with partial pivoting, solves 3x faster on the
+  paper's meshes), METIS nested dissection in 3D (D183: a third less fill again, the
+  factorization 3.6-5x faster);
 - `schur`: eliminate dp, dp = A^-1 (r_f - c B dx), and solve the Schur complement
   (S + c B^T A^-1 B) dx = r_s + B^T A^-1 r_f. B^T A^-1 B is the added mass M_A
   (`coupling.added_mass`), dense on the wetted structure equations only; A is solved by the
@@ -23,6 +25,7 @@ import scipy.sparse.linalg as spla
 
 from ..fuel.pressure import PRECONDITIONERS
 from ..registry import registrar
+from ..sparse_lu import SparseLU
 
 COUPLED_SOLVERS: dict[str, type] = {}
 coupled_solver = registrar(COUPLED_SOLVERS, name_attribute="name")
@@ -30,18 +33,17 @@ coupled_solver = registrar(COUPLED_SOLVERS, name_attribute="name")
 
 @coupled_solver("block-lu")
 class BlockLU:
-    """SuperLU of the block matrix in its symmetric mode: a minimum-degree ordering of
-    J + J^T and pivots on the diagonal (D86). Safe without row pivoting: with the structure
+    """SuperLU of the block matrix in its symmetric mode: a fill-reducing ordering of J + J^T
+    (minimum degree, or nested dissection in 3D: D183) and pivots on the diagonal (D86). Safe without row pivoting: with the structure
     rows scaled by c, the symmetric part of J is diag(A, c S), positive definite, so every
     principal submatrix is non-singular and the LU of any symmetric permutation exists.
     Measured on the no-baffle paper case (7,000 unknowns): 376 k entries in L + U and a solve
     of 0.53 ms against 577 k and 1.9 ms with COLAMD and partial pivoting; the factorization
     20 ms against 44 ms."""
 
-    def __init__(self, A, BT_f, S, coefficient: float, pressure_method: str = "lu-cg"):
-        self._lu = spla.splu(block_matrix(A, BT_f, S, coefficient),
-                             permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                             options={"SymmetricMode": True})
+    def __init__(self, A, BT_f, S, coefficient: float, pressure_method: str = "lu-cg",
+                 ordering: str = "mmd"):
+        self._lu = SparseLU(block_matrix(A, BT_f, S, coefficient), ordering)
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         return self._lu.solve(rhs)
@@ -60,8 +62,8 @@ class InnerSolve:
     """x = A^-1 b with a pressure preconditioner: directly if it is a factorization, else by
     preconditioned CG to a relative residual of 1e-12."""
 
-    def __init__(self, A: sp.csr_matrix, method: str):
-        self.A, self.P = A.tocsr(), PRECONDITIONERS[method](A.tocsr())
+    def __init__(self, A: sp.csr_matrix, method: str, ordering: str = "mmd"):
+        self.A, self.P = A.tocsr(), PRECONDITIONERS[method](A.tocsr(), ordering)
         self.exact = self.P.exact
         self.iterations = 0
         self._op = spla.LinearOperator(A.shape, matvec=self.P.solve)
@@ -95,8 +97,9 @@ def added_mass_block(solve, BT_f: sp.spmatrix) -> tuple[sp.csr_matrix, np.ndarra
 
 @coupled_solver("schur")
 class SchurComplement:
-    def __init__(self, A, BT_f, S, coefficient: float, pressure_method: str = "lu-cg"):
-        self.inner = InnerSolve(A, pressure_method)
+    def __init__(self, A, BT_f, S, coefficient: float, pressure_method: str = "lu-cg",
+                 ordering: str = "mmd"):
+        self.inner = InnerSolve(A, pressure_method, ordering)
         self.B, self.c, self.n_f = sp.csr_matrix(BT_f), coefficient, A.shape[0]
         M_A, _ = added_mass_block(self.inner.solve, BT_f)
         self._lu = spla.splu((S + coefficient * M_A).tocsc(), permc_spec="COLAMD")
@@ -120,8 +123,8 @@ class SchurKrylov:
     mass to the Krylov iterations)."""
 
     def __init__(self, A, BT_f, S, coefficient: float, pressure_method: str = "amg-cg",
-                 tolerance: float = 1e-10):
-        self.inner = InnerSolve(A, pressure_method)
+                 ordering: str = "mmd", tolerance: float = 1e-10):
+        self.inner = InnerSolve(A, pressure_method, ordering)
         self.B, self.c, self.n_f = sp.csr_matrix(BT_f), coefficient, A.shape[0]
         self.tolerance = tolerance
         self._S = spla.splu(sp.csc_matrix(S), permc_spec="COLAMD")
@@ -150,8 +153,8 @@ class SchurKrylov:
 
 
 def coupled_factorization(name: str, H, BT, free, coefficient: float, S,
-                          pressure_method: str = "lu-cg"):
+                          pressure_method: str = "lu-cg", ordering: str = "mmd"):
     """The registered solver `name` of [[H_ff, c (B T)_f], [-(B T)_f^T, S]]."""
     BT_f = BT[free]
     A = H[free][:, free]
-    return COUPLED_SOLVERS[name](A, BT_f, S, coefficient, pressure_method)
+    return COUPLED_SOLVERS[name](A, BT_f, S, coefficient, pressure_method, ordering)

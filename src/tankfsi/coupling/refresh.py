@@ -21,10 +21,11 @@ import math
 from dataclasses import dataclass
 
 # the rule and a factorization's cost in iterations, by model (D138): the axisymmetric block LU
-# costs ~13 iterations (D89) and keeps the rules of D89; the 3D one ~66 (paper resolution,
-# no-baffle tank: 4.9 s against 74 ms for a residual and a block solve, 2-core Xeon VM, load
-# ~10; 1.3-2 s at load 1-4)
-REFRESH_RULES = {"axisymmetric": ("d89", 13.0), "3d": ("cost", 60.0)}
+# costs ~13 iterations (D89) and keeps the rules of D89; the 3D one ~66 in the minimum-degree
+# order (D138: 4.9 s against 74 ms for a residual and a block solve, load ~10) and ~25-30 in
+# METIS's nested-dissection order (D183: 0.69-0.93 s against 25-35 ms, paper resolution,
+# no-baffle tank, 2-core Xeon VM at load 3.4)
+REFRESH_RULES = {"axisymmetric": ("d89", 13.0), "3d": ("cost", 30.0)}
 
 
 @dataclass

@@ -79,6 +79,7 @@ class CouplingOptions:
     factorization_cost: float = 13.0  # a factorization in iterations, for 'cost' (D138)
     linear_solver: str = "block-lu"  # `coupling.linear.COUPLED_SOLVERS` (D92)
     pressure_method: str = "lu-cg"  # `fuel.pressure.PRECONDITIONERS`, for the Schur path
+    ordering: str = "mmd"  # `sparse_lu.ORDERINGS`: fill-reducing ordering of the LUs (D183)
 
 
 class _Scheme:
@@ -120,7 +121,7 @@ def consistent_initial_state(fuel: FuelSolver, partner, interface: WettedInterfa
     rhs_f = (b - H @ p)[free]
     rhs_s = f + BT.T @ p
     solver = coupled_factorization(options.linear_solver, H, BT, free, 1.0, M,
-                                   options.pressure_method)
+                                   options.pressure_method, options.ordering)
     y = solver.solve(np.concatenate([rhs_f, rhs_s]))
     p[free] = y[: len(free)]
     partner.set_acceleration(y[len(free):])
@@ -262,5 +263,5 @@ class SemiImplicit(_Scheme):
         """The kept solver of the block Jacobian (`coupling.linear`)."""
         opt = self.options
         self._lu = coupled_factorization(opt.linear_solver, H, BT, free, coefficient, K,
-                                         opt.pressure_method)
+                                         opt.pressure_method, opt.ordering)
         self.factorizations += 1

@@ -9,8 +9,8 @@ pressures); it is rebuilt when H has drifted by more than `refactor_drift` (max-
 relative) or CG needed more iterations than the preconditioner's `refresh_iterations`.
 Preconditioners are registered by name (`numerics.pressure_solver`, decision D92):
 
-- `lu-cg`: a sparse LU (SuperLU); an exact solve whenever it is fresh (a fixed mesh: one
-  direct solve per step);
+- `lu-cg`: a sparse LU (SuperLU, in the ordering of `numerics.lu_ordering`: D183); an exact
+  solve whenever it is fresh (a fixed mesh: one direct solve per step);
 - `amg-cg`: smoothed-aggregation algebraic multigrid (pyamg), whose cost grows ~ linearly with
   the number of unknowns (the default of the 3D model);
 - `cholesky`: a sparse Cholesky factorization (CHOLMOD through scikit-sparse, optional: a
@@ -24,10 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numba import njit
 
 from ..registry import registrar
+from ..sparse_lu import SparseLU as _LU
 from .operators import PressureTerms
 from .sparsity import NodalPattern, add_element_matrices
 
@@ -53,13 +53,14 @@ preconditioner = registrar(PRECONDITIONERS, name_attribute="name")
 
 @preconditioner("lu-cg")
 class SparseLU:
-    """SuperLU of the reduced H (MMD on A^T + A: the least fill on the paper's meshes)."""
+    """SuperLU of the reduced H (MMD on A^T + A: the least fill on the axisymmetric meshes;
+    nested dissection in 3D, D183), partial pivoting."""
 
     exact = True
     refresh_iterations = 8  # CG iterations with an old LU before it is refactored
 
-    def __init__(self, A: sp.csr_matrix):
-        self._lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A")
+    def __init__(self, A: sp.csr_matrix, ordering: str = "mmd"):
+        self._lu = _LU(A, ordering, symmetric_mode=False)
 
     def solve(self, r: np.ndarray) -> np.ndarray:
         return self._lu.solve(r)
@@ -75,7 +76,7 @@ class AlgebraicMultigrid:
     exact = False
     refresh_iterations = 40
 
-    def __init__(self, A: sp.csr_matrix):
+    def __init__(self, A: sp.csr_matrix, ordering: str = "mmd"):  # no factorization
         # imported here: pyamg costs 0.15 s at import (measured) and only this solver needs it
         pyamg = importlib.import_module("pyamg")
         self._d = 1.0 / np.sqrt(A.diagonal())
@@ -95,7 +96,7 @@ class SparseCholesky:
     exact = True
     refresh_iterations = 8
 
-    def __init__(self, A: sp.csr_matrix):
+    def __init__(self, A: sp.csr_matrix, ordering: str = "mmd"):  # CHOLMOD orders itself
         self._factor = cholmod().cholesky(A.tocsc())
 
     def solve(self, r: np.ndarray) -> np.ndarray:
@@ -114,8 +115,8 @@ def cholmod():
 
 class PressureSolver:
     def __init__(self, pattern: NodalPattern, dirichlet: np.ndarray, tolerance: float = 1e-10,
-                 refactor_drift: float = 0.02, method: str = "lu-cg"):
-        self.method = PRECONDITIONERS[method]
+                 refactor_drift: float = 0.02, method: str = "lu-cg", ordering: str = "mmd"):
+        self.method, self.ordering = PRECONDITIONERS[method], ordering
         self.pattern = pattern
         self.free = np.setdiff1d(np.arange(pattern.n), dirichlet)
         self.reduced = pattern.restricted(self.free)
@@ -175,7 +176,7 @@ class PressureSolver:
         return self._history[0] if self._history else np.zeros(len(self.free))
 
     def _factorize(self, A: sp.csr_matrix) -> None:
-        self._lu = self.method(A)
+        self._lu = self.method(A, self.ordering)
         self._lu_data = A.data.copy()
         self._stale = False
 

@@ -53,4 +53,5 @@ def solver_for_case(case: Case, mesh: FuelMesh, motion: MeshMotion,
                       uniform_body_force(lambda t: mesh.space.body_force(case.load, t)), motion,
                       divergence_time=_divergence_time(case, mesh),
                       contact_line=contact_line or n.contact_line,
-                      pressure_solver=mesh.space.solver_choice("pressure", n.pressure_solver))
+                      pressure_solver=mesh.space.solver_choice("pressure", n.pressure_solver),
+                      ordering=mesh.space.solver_choice("ordering", n.lu_ordering))

@@ -101,10 +101,11 @@ class FuelSolver:
     def __init__(self, mesh: FuelMesh, fuel: Fuel, conditions: dict[str, BoundaryCondition],
                  wall: WallMotion, body_force: BodyForce, motion: MeshMotion | None = None,
                  points: np.ndarray | None = None, divergence_time: float = 0.0,
-                 contact_line: str = "pinned", pressure_solver: str = "lu-cg"):
+                 contact_line: str = "pinned", pressure_solver: str = "lu-cg",
+                 ordering: str = "mmd"):
         """divergence_time: tau_D of decision D23 (0: the paper's 1/dt); for acoustic time
         steps pass `tankfsi.fuel.divergence_time(...)`. contact_line: D24. pressure_solver: a
-        name of `fuel.pressure.PRECONDITIONERS` (D92)."""
+        name of `fuel.pressure.PRECONDITIONERS` (D92); ordering: of its LU (D183)."""
         self.mesh, self.fuel, self.wall, self.body_force = mesh, fuel, wall, body_force
         self.motion = motion if motion is not None else StaticMesh()
         self.divergence_time = divergence_time
@@ -114,7 +115,8 @@ class FuelSolver:
         self.neumann = mesh.facets[self.pboundary.neumann_facets]
         self.axis_nodes = mesh.boundary_nodes("axis") if "axis" in mesh.tags else np.zeros(0, int)
         self.pressure_solver = PressureSolver(NodalPattern.of_cells(mesh.cells, len(mesh.points)),
-                                              self.pboundary.dirichlet, method=pressure_solver)
+                                              self.pboundary.dirichlet, method=pressure_solver,
+                                              ordering=ordering)
         x0 = mesh.points if points is None else points
         zero = np.zeros_like(x0)
         self.state = FuelState(0.0, x0.copy(), zero.copy(), zero.copy(), np.zeros(len(x0)))
