@@ -9,8 +9,9 @@ interior: the outer boundary (bottom, wall, free surface, axis) is one curve loo
 two-node lines, each baffle slit an embedded chain of two-node lines; Frontal-Delaunay
 triangles with Blossom recombination into quads (all quads on the paper meshes; gmsh's
 quad-frontal algorithm left triangles), node sizes from the boundary spacing. Recombination
-sometimes leaves a triangle or a poor quad: other algorithms and sizes are then tried
-(`ATTEMPTS`). Sizes from the old mesh's interior cells (a gmsh size callback) were tried and
+sometimes leaves a triangle or a poor quad: other algorithms are then tried (`ATTEMPTS`), and
+if none gives a good mesh, a coarse mesh on every second boundary node split into quads
+(`subdivided`, D143: all quads whatever gmsh's recombination does). Sizes from the old mesh's interior cells (a gmsh size callback) were tried and
 dropped: they refine the mesh at every remesh (1.2-1.3x the nodes each time) and make gmsh
 leave triangles far more often; the boundary's spacing does not change from remesh to remesh,
 so neither does the node count. The slit nodes
@@ -23,10 +24,12 @@ from contextlib import contextmanager
 
 import gmsh
 import numpy as np
+from scipy.spatial import cKDTree
 
-from .axisymmetric import _counter_clockwise, _orient_facets, _read_nodes_and_quads, gmsh_session
+from .axisymmetric import _counter_clockwise, _orient_facets, gmsh_session
 from ..cells.measures import min_scaled_jacobian
 from .core import FuelMesh
+from .subdivided import ParityError, coarse_boundary, smoothed, split_into_quads
 
 
 class RemeshError(RuntimeError):
@@ -94,34 +97,74 @@ def _node_spacing(x: np.ndarray, facets: np.ndarray) -> np.ndarray:
 
 
 def _mesh_with_fallback(x, loop, slits, size):
-    """gmsh's recombination can leave a triangle or make a poor quad: ATTEMPTS (2D algorithm,
-    factor on the boundary sizes) are tried in turn until one gives a min scaled Jacobian of
-    GOOD_QUALITY; else the best all-quad one."""
+    """gmsh's recombination can leave a triangle or make a poor quad: ATTEMPTS (2D
+    algorithms) are tried in turn until one gives a min scaled Jacobian of
+    GOOD_QUALITY; else the split coarse mesh (`subdivided`, D143) is tried too, and the best
+    all-quad mesh is kept."""
     best, failure = None, None
-    for algorithm, factor in ATTEMPTS:
+
+    def consider(attempt) -> float:
+        nonlocal best, failure
         with gmsh_session():
             try:
-                new_x, cells, _ = _mesh_domain(x, loop, slits, factor * size, algorithm)
-            except RemeshError as err:
+                new_x, cells = attempt()
+            except (RemeshError, ParityError) as err:
                 failure = err
-                continue
+                return 0.0
         quality = min_scaled_jacobian("quad", new_x, _counter_clockwise(new_x, cells))[0]
         if best is None or quality > best[0]:
             best = (quality, new_x, cells)
-        if quality >= GOOD_QUALITY:
+        return quality
+
+    for algorithm in ATTEMPTS:
+        if consider(lambda: _all_quads(*_mesh_domain(x, loop, slits, size,
+                                                     algorithm))) >= GOOD_QUALITY:
+            return best[1], best[2]
+    for recombine in (True, False):
+        if consider(lambda: _split_mesh(x, loop, slits, recombine)) >= GOOD_QUALITY:
             break
     if best is None:
-        raise failure
+        raise RemeshError(str(failure))
     return best[1], best[2]
 
 
-# Frontal-Delaunay (6), Delaunay (5), MeshAdapt (1); sizes x 1, 0.9, 1.1 of the boundary's
-ATTEMPTS = ((6, 1.0), (5, 1.0), (6, 0.9), (5, 0.9), (6, 1.1), (5, 1.1), (1, 1.0))
+# Frontal-Delaunay (6), Delaunay (5), MeshAdapt (1). (Point sizes x 0.9 and 1.1 were tried
+# too: no-ops, gmsh extends the sizes of the two-node boundary lines, not the points', D143.)
+ATTEMPTS = (6, 5, 1)
 GOOD_QUALITY = 0.5  # what gmsh makes of these domains most of the time (D142)
+TRIANGLE_SIZE = 1.3  # three quads of area h^2 from a triangle of edge 1.32 x 2h (D143)
 
 
-def _mesh_domain(x, loop, slits, size, algorithm: int):
-    """gmsh: points at the boundary nodes, a two-node line per facet, the slits embedded."""
+def _split_mesh(x, loop, slits, recombine: bool):
+    """D143: gmsh's mesh on every second boundary node (Frontal-Delaunay, recombined into
+    quads where Blossom can, or triangles), each cell split into quads (`subdivided`), the
+    boundary midpoints at the skipped boundary nodes."""
+    coarse, chains, midpoint = coarse_boundary(x, loop, slits)
+    coarse_slits = [np.stack([c[:-1], c[1:]], axis=1) for c in chains]
+    facets = np.concatenate([np.stack([coarse, np.roll(coarse, -1)], axis=1)] + coarse_slits)
+    points, triangles, quads = _mesh_domain(x, coarse, coarse_slits, _node_spacing(x, facets),
+                                            6, recombine, 1.0 if recombine else TRIANGLE_SIZE)
+    at = {tuple(x[n]): int(n) for n in np.unique(facets)}
+    node = np.array([at.get(tuple(p), -1) for p in points])
+    if len(set(node[node >= 0])) != len(at):
+        raise RemeshError("gmsh moved a coarse boundary node")
+    row = {int(n): i for i, n in enumerate(node) if n >= 0}
+    on_rows = {_key(row[a], row[b]): m for (a, b), m in midpoint.items()}
+    points, cells, placed = split_into_quads(points, [triangles, quads], on_rows, x)
+    cells = _counter_clockwise(points, cells)
+    fixed = np.concatenate([np.flatnonzero(node >= 0), placed])
+    return smoothed(points, cells, fixed,
+                    lambda p: min_scaled_jacobian("quad", p, cells)[0]), cells
+
+
+def _key(a, b):
+    return (min(a, b), max(a, b))
+
+
+def _mesh_domain(x, loop, slits, size, algorithm: int, recombine: bool = True,
+                 interior_factor: float = 1.0):
+    """gmsh: points at the boundary nodes, a two-node line per facet, the slits embedded.
+    Returns the nodes, the triangles and the quads."""
     geo = gmsh.model.geo
     point = {}
 
@@ -141,20 +184,38 @@ def _mesh_domain(x, loop, slits, size, algorithm: int):
     geo.synchronize()
     if embedded:
         gmsh.model.mesh.embed(1, embedded, 2, surface)
-    gmsh.model.mesh.setRecombine(2, surface)
-    with _options(MESH_OPTIONS | {"Mesh.Algorithm": algorithm}):
+    if recombine:
+        gmsh.model.mesh.setRecombine(2, surface)
+    options = MESH_OPTIONS | {"Mesh.Algorithm": algorithm, "Mesh.RecombineAll": recombine}
+    if interior_factor != 1.0:  # gmsh's extension of the boundary sizes, scaled
+        nodes = np.unique(np.concatenate([loop] + [np.ravel(s) for s in slits]))
+        nearest = cKDTree(x[nodes])
+        gmsh.model.mesh.setSizeCallback(
+            lambda dim, tag, px, py, pz, lc: interior_factor * float(
+                size[nodes[nearest.query((px, py))[1]]]))
+        options |= {"Mesh.MeshSizeExtendFromBoundary": 0}
+    with _options(options):
         gmsh.model.mesh.generate(2)
-    types, _, nodes = gmsh.model.mesh.getElements(2)
-    if any(t != 3 for t in types):
-        tags, coords, _ = gmsh.model.mesh.getNodes()
-        xyz = dict(zip(tags.tolist(), coords.reshape(-1, 3)[:, :2].tolist()))
-        corners = [np.mean([xyz[n] for n in tri], axis=0) for t, conn in zip(types, nodes)
-                   if t == 2 for tri in conn.reshape(-1, 3).tolist()]
-        raise RemeshError(f"gmsh (2D algorithm {algorithm}) left {len(corners)} triangles in "
-                          f"the recombined fuel mesh, the first at (r, z) = "
-                          f"({corners[0][0]:.4g}, {corners[0][1]:.4g}) m")
-    new_x, cells, _ = _read_nodes_and_quads()
-    return new_x, cells, point
+    tags, coords, _ = gmsh.model.mesh.getNodes()
+    ids = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    ids[tags.astype(np.int64)] = np.arange(len(tags))
+    cells = {3: np.zeros((0, 3), dtype=np.int64), 4: np.zeros((0, 4), dtype=np.int64)}
+    kinds, _, nodes = gmsh.model.mesh.getElements(2)
+    for kind, conn in zip(kinds, nodes):
+        if kind not in (2, 3):
+            raise RemeshError(f"gmsh made 2D elements of type {kind}")
+        k = 3 if kind == 2 else 4
+        cells[k] = np.vstack([cells[k], ids[conn.astype(np.int64)].reshape(-1, k)])
+    return coords.reshape(-1, 3)[:, :2].copy(), cells[3], cells[4]
+
+
+def _all_quads(points, triangles, quads):
+    """The nodes and quads of a recombined mesh; an error naming where a triangle was left."""
+    if len(triangles):
+        first = points[triangles[0]].mean(axis=0)
+        raise RemeshError(f"gmsh left {len(triangles)} triangles in the recombined fuel mesh, "
+                          f"the first at (r, z) = ({first[0]:.4g}, {first[1]:.4g}) m")
+    return points, quads
 
 
 MESH_OPTIONS = {"Mesh.Algorithm": 6, "Mesh.RecombineAll": 1, "Mesh.RecombinationAlgorithm": 1,
