@@ -116,3 +116,25 @@ def test_free_surface_reaching_a_dry_baffle_stops_the_run():
     x[under, 1] = 0.6486  # the lower face is at 0.65 - 0.0015 m
     with pytest.raises(RunDiverged, match="dry baffle 1 at 0.65 m.*D141"):
         check_dry_baffles(0.001)
+
+
+def test_free_surface_reaching_the_top_plate_stops_the_run():
+    """Fuel on the top plate is not modelled either (D144): a surface node at the plate's
+    lower face (z = H - t_top / 2) stops the time loop with a message naming where; just
+    under it does not."""
+    from tankfsi.model import build_model
+    from tankfsi.timeloop import RunDiverged, top_plate_check
+
+    case = load_case(CASES / "quick.toml")
+    model = build_model(case)
+    check_top = top_plate_check(model)
+    check_top(0.0)
+    x = model.fuel.state.points
+    surface = model.fuel_mesh.boundary_nodes("free_surface")
+    tip = surface[np.argmin(x[surface, 0])]  # the axis node, where a jet's spike rises
+    face = case.tank.height - 0.5 * case.tank.top_thickness
+    x[tip, 1] = face - 1e-6
+    check_top(0.0)
+    x[tip, 1] = face
+    with pytest.raises(RunDiverged, match=r"top plate's lower face at \(r, z\) = \(0, .*D144"):
+        check_top(0.001)

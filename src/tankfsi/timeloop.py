@@ -137,6 +137,32 @@ def dry_baffle_check(model: Model) -> Callable[[float], None]:
     return check
 
 
+def top_plate_check(model: Model) -> Callable[[float], None]:
+    """A check of the top plate after a step (D144): the fuel never touches it in the model
+    (no contact, no wetted face), so stop if the free surface rises to its lower face (its
+    mid-surface, from the shell mesh, less half its thickness) rather than go on with fuel
+    through the shell, as a jet through a small baffle hole can reach it. Axisymmetric
+    model only (the 3D spines stay under the top by construction of its mesh, D98)."""
+    if model.space.dim != 2 or "top" not in model.shell_mesh.parts:
+        return lambda t: None
+    top = model.shell_mesh.points[model.shell_mesh.part_nodes("top")]
+    top = top[np.argsort(top[:, 0])]
+    half = 0.5 * model.case.tank.top_thickness
+    cached = [None, None]  # the mesh the surface nodes are of, and the nodes
+
+    def check(t: float) -> None:
+        if cached[0] is not model.fuel_mesh:
+            cached[:] = model.fuel_mesh, model.fuel_mesh.boundary_nodes("free_surface")
+        x = model.fuel.state.points[cached[1]]
+        gap = np.interp(x[:, 0], top[:, 0], top[:, 1]) - half - x[:, 1]
+        if gap.min() <= 0.0:
+            r, z = x[np.argmin(gap)]
+            raise RunDiverged(f"the run stopped at t = {t:.6g} s: the free surface rose to the "
+                              f"top plate's lower face at (r, z) = ({r:.4g}, {z:.4g}) m; fuel "
+                              "touching the top is not modelled (D144)")
+    return check
+
+
 OnRemesh = Callable[[RemeshEvent, "np.ndarray | None"], None]
 
 
@@ -146,7 +172,7 @@ def run_steps(model: Model, end_time: float, stops: list[float],
     """Advance to `end_time`, landing on every time in `stops`; `on_step` after each step,
     `on_remesh` after each remesh (before the `on_step` of its step)."""
     pending = sorted(t for t in stops if t > model.fuel.state.t) + [end_time]
-    check_dry_baffles = dry_baffle_check(model)
+    check_dry_baffles, check_top = dry_baffle_check(model), top_plate_check(model)
     rule = RemeshRule(model)
     refolded_at = None  # the time of a step retaken on a new mesh after it would fold
     while model.fuel.state.t < end_time * (1 - 1e-12) and not should_stop():
@@ -169,6 +195,7 @@ def run_steps(model: Model, end_time: float, stops: list[float],
             raise RunDiverged(divergence_message(model, t + dt, str(err))) from None
         check_state(model, info.t)
         check_dry_baffles(info.t)
+        check_top(info.t)
         cause = rule.after_step(model, info.t, info.smoothed, info.min_scaled_jacobian)
         if cause:
             _remesh(model, cause, on_remesh)
@@ -176,9 +203,9 @@ def run_steps(model: Model, end_time: float, stops: list[float],
 
 
 def _remesh(model: Model, cause: str, on_remesh: OnRemesh) -> None:
+    t = model.fuel.state.t  # (a failed transfer leaves the new mesh's empty state)
     try:
         event, to_new = remesh_model(model, cause)
     except (RemeshError, ValueError) as err:  # the remesher says what failed and where
-        raise RunDiverged(divergence_message(model, model.fuel.state.t, str(err),
-                                             advice=False)) from None
+        raise RunDiverged(divergence_message(model, t, str(err), advice=False)) from None
     on_remesh(event, to_new)
