@@ -6,6 +6,9 @@
   (the criteria of issue 13).
 - The study case that folded (H_B/H = 0.85, D_B/D = 1/2: the 5 cm layer above the baffle)
   runs to 60 ms with its remeshes.
+- Its D_B/D = 1/4 neighbour, whose jet raises an acute spike over the axis that gmsh's
+  recombination cannot mesh, is remeshed by the split fallback (D143) until the jet reaches
+  the top plate (D144; measured 38.06 ms, 8 remeshes, in the study's case).
 """
 
 import json
@@ -44,3 +47,16 @@ def test_the_thin_layer_study_case_runs_to_the_end(tmp_path):
     assert summary["status"] == "completed"
     assert summary["run"]["end_time_s"] == pytest.approx(0.06)
     assert summary["run"]["remeshes"] >= 1
+
+
+def test_the_small_hole_case_is_remeshed_until_its_jet_reaches_the_top(tmp_path):
+    out = tmp_path / "h085-quarter"
+    args = ["run", str(CASES / "paper" / "one_baffle.toml"), "-o", str(out), "--quiet",
+            "--set", "baffles.hole_diameter=0.1", "--set", "baffles.heights=[0.85]"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code != 0 and "top plate" in result.output, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["run"]["end_time_s"] > 0.035 and summary["run"]["remeshes"] >= 5
+    events = summary["remeshing"]
+    assert events[0]["cause"] == "inversion" and events[0]["accepted"]
+    assert all(e["quality_after"] >= 0.1 for e in events if e["accepted"])

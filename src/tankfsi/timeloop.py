@@ -141,8 +141,9 @@ def top_plate_check(model: Model) -> Callable[[float], None]:
     """A check of the top plate after a step (D144): the fuel never touches it in the model
     (no contact, no wetted face), so stop if the free surface rises to its lower face (its
     mid-surface, from the shell mesh, less half its thickness) rather than go on with fuel
-    through the shell, as a jet through a small baffle hole can reach it. Axisymmetric
-    model only (the 3D spines stay under the top by construction of its mesh, D98)."""
+    through the shell, as a jet through a small baffle hole can reach it (a diverging
+    staggered run says so first, `divergence_message`). Axisymmetric
+    model only, as the dry-baffle check."""
     if model.space.dim != 2 or "top" not in model.shell_mesh.parts:
         return lambda t: None
     top = model.shell_mesh.points[model.shell_mesh.part_nodes("top")]
@@ -157,9 +158,10 @@ def top_plate_check(model: Model) -> Callable[[float], None]:
         gap = np.interp(x[:, 0], top[:, 0], top[:, 1]) - half - x[:, 1]
         if gap.min() <= 0.0:
             r, z = x[np.argmin(gap)]
-            raise RunDiverged(f"the run stopped at t = {t:.6g} s: the free surface rose to the "
-                              f"top plate's lower face at (r, z) = ({r:.4g}, {z:.4g}) m; fuel "
-                              "touching the top is not modelled (D144)")
+            raise RunDiverged(divergence_message(
+                model, t, f"the free surface rose to the top plate's lower face at (r, z) = "
+                f"({r:.4g}, {z:.4g}) m; fuel touching the top is not modelled (D144)",
+                advice=False))
     return check
 
 
