@@ -11,11 +11,11 @@ triangles with Blossom recombination into quads (all quads on the paper meshes; 
 quad-frontal algorithm left triangles), node sizes from the boundary spacing. Recombination
 sometimes leaves a triangle or a poor quad: other algorithms are then tried (`ATTEMPTS`), and
 if none gives a good mesh, a coarse mesh on every second boundary node split into quads
-(`subdivided`, D143: all quads whatever gmsh's recombination does). Sizes from the old mesh's interior cells (a gmsh size callback) were tried and
-dropped: they refine the mesh at every remesh (1.2-1.3x the nodes each time) and make gmsh
-leave triangles far more often; the boundary's spacing does not change from remesh to remesh,
-so neither does the node count. The slit nodes
-are then split again (the upper copy for the cells above the baffle's current mid-surface).
+(`subdivided`, D143: all quads whatever gmsh's recombination does). Sizes from the old
+mesh's interior cells (a gmsh size callback) were tried and dropped: they refine the mesh at
+every remesh (1.2-1.3x the nodes each time) and make gmsh leave triangles far more often; the
+boundary's spacing does not change much from remesh to remesh, so neither does the node
+count. The slit nodes are then split again (the upper copy for the cells above the baffle's current mid-surface).
 """
 
 from __future__ import annotations
@@ -187,14 +187,14 @@ def _mesh_domain(x, loop, slits, size, algorithm: int, recombine: bool = True,
     if recombine:
         gmsh.model.mesh.setRecombine(2, surface)
     options = MESH_OPTIONS | {"Mesh.Algorithm": algorithm, "Mesh.RecombineAll": recombine}
-    if interior_factor != 1.0:  # gmsh's extension of the boundary sizes, scaled
+    if interior_factor != 1.0:  # the nearest boundary node's spacing, scaled (D143)
         nodes = np.unique(np.concatenate([loop] + [np.ravel(s) for s in slits]))
         nearest = cKDTree(x[nodes])
         gmsh.model.mesh.setSizeCallback(
             lambda dim, tag, px, py, pz, lc: interior_factor * float(
                 size[nodes[nearest.query((px, py))[1]]]))
         options |= {"Mesh.MeshSizeExtendFromBoundary": 0}
-    with _options(options):
+    with _options(options):  # (the size callback goes with the session's gmsh.clear())
         gmsh.model.mesh.generate(2)
     tags, coords, _ = gmsh.model.mesh.getNodes()
     ids = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
