@@ -20,14 +20,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-# the rule and a factorization's cost in iterations, by model: the 3D block LU costs ~66
-# iterations in the minimum-degree order (D138: 4.9 s against 74 ms for a residual and a block
-# solve, load ~10) and ~25-30 in METIS's nested-dissection order (D183: 0.69-0.93 s against
-# 25-35 ms, paper resolution, no-baffle tank, 2-core Xeon VM at load 3.4); the axisymmetric one
-# ~30 too (D185: 27 ms for the tangent and the factorization against 0.58 ms for a block solve
-# and 0.2 ms for the residuals, thread CPU time, one-baffle paper case), which D89's rules
-# (written for ~13) refreshed nearly every step of a baffled run
-REFRESH_RULES = {"axisymmetric": ("cost", 30.0), "3d": ("cost", 30.0)}
+# the rule and a factorization's cost in iterations, by model: the axisymmetric block LU
+# costs ~13 iterations (D89) and keeps the rules of D89 (the cost rule measured slower there on
+# a quiet machine, D172); the 3D one ~66 in the minimum-degree order (D138: 4.9 s against 74
+# ms for a residual and a block solve, load ~10) and ~25-30 in METIS's nested-dissection order
+# (D183: 0.69-0.93 s against 25-35 ms, paper resolution, no-baffle tank, 2-core Xeon VM at
+# load 3.4)
+REFRESH_RULES = {"axisymmetric": ("d89", 13.0), "3d": ("cost", 30.0)}
 
 
 @dataclass
