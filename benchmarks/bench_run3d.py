@@ -54,9 +54,13 @@ def _timed(times: dict, key: str, function):
 
 
 def one_size(scale: float, steps: int, coupled: str, pressure: str, ordering: str) -> dict:
+    from threadpoolctl import threadpool_limits
+
     from tankfsi.case import load_case
     from tankfsi.model import build_model
     from tankfsi.timeloop import advance, next_time_step
+
+    threadpool_limits(limits=1, user_api="blas")  # as the run's time loop (D186)
 
     case = load_case(CASE, overrides(scale, coupled, pressure, ordering))
     start = time.perf_counter()

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .ale import MeshInversionError
 from .case import Case
@@ -172,7 +173,15 @@ def run_steps(model: Model, end_time: float, stops: list[float],
               on_step: Callable[[StepInfo], None], should_stop: Callable[[], bool] = lambda: False,
               on_remesh: OnRemesh = lambda event, to_new: None) -> None:
     """Advance to `end_time`, landing on every time in `stops`; `on_step` after each step,
-    `on_remesh` after each remesh (before the `on_step` of its step)."""
+    `on_remesh` after each remesh (before the `on_step` of its step). BLAS runs on one thread
+    meanwhile (D186: its threads cost milliseconds a vector norm on a shared machine)."""
+    with threadpool_limits(limits=1, user_api="blas"):
+        _run_steps(model, end_time, stops, on_step, should_stop, on_remesh)
+
+
+def _run_steps(model: Model, end_time: float, stops: list[float],
+               on_step: Callable[[StepInfo], None], should_stop: Callable[[], bool],
+               on_remesh: OnRemesh) -> None:
     pending = sorted(t for t in stops if t > model.fuel.state.t) + [end_time]
     check_dry_baffles, check_top = dry_baffle_check(model), top_plate_check(model)
     rule = RemeshRule(model)
