@@ -17,6 +17,7 @@ normal only).
 import dataclasses
 
 import numpy as np
+import pytest
 from test_fuel_sloshing import FILL, fit_damped_cosine, sloshing_case, surface_history, theory
 
 from tankfsi.ale import ALEMotion
@@ -30,9 +31,9 @@ H = 0.025
 PERIODS = 1.5
 
 
-def surface_history_3d(case, periods):
+def surface_history_3d(case, periods, element_size=H):
     geo = case.geometry()
-    flat = fuel_mesh(geo, H, 1.0)
+    flat = fuel_mesh(geo, element_size, 1.0)
     mesh = dataclasses.replace(flat, points=perturbed_points(flat, geo, 0.002, 1))
     ale = ALEMotion(mesh, case.numerics, wall_slip=True)
     solver = FuelSolver(mesh, case.fuel, tank_conditions(mesh, wall_slip=True), RigidTank(mesh),
@@ -62,3 +63,17 @@ def test_3d_sloshing_matches_the_axisymmetric_solver_and_the_theory():
     assert abs(omega3 / omega0 - 1) < 0.06
     assert abs(ale.volume(solver.state.points) / ale.initial_volume - 1) < 1e-9
     assert quality > 0.8  # initial 0.856: the boundary nodes do not drift along their surface
+
+
+@pytest.mark.slow
+def test_3d_sloshing_within_2_percent_of_the_theory_on_the_finer_mesh():
+    """The 3D (0,1) frequency at half the element size (0.0125 m, ~40,000 hexahedra) within
+    2% of the analytic omega (the issue's criterion, as the axisymmetric solver meets it at
+    this size: -1.75%); measured 13.453 against 13.707 rad/s, -1.85% (36,192 hexahedra, 206
+    steps, 235 s on the 2-core VM at load ~3)."""
+    case = sloshing_case(1, 0.25)
+    omega0 = theory(case)
+    t, eta, ale, solver, quality = surface_history_3d(case, PERIODS, element_size=H / 2)
+    omega3, _ = fit_damped_cosine(t, eta, omega0)
+    assert abs(omega3 / omega0 - 1) < 0.02
+    assert abs(ale.volume(solver.state.points) / ale.initial_volume - 1) < 1e-9
