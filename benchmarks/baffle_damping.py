@@ -31,7 +31,7 @@ and the ALE values beside them.
 `replay` runs the coupled case, records the fuel's wall velocities and drives the fuel alone
 with them (`coupled_replay`): both energy losses and the energy-based D per period.
 
-    python benchmarks/baffle_damping.py record [--h 0.01] -o REC.npz
+    python benchmarks/baffle_damping.py record [--h 0.01] [--surface-cell 0.005] -o REC.npz
     python benchmarks/baffle_damping.py prescribed REC.npz [--meshes 0.01] [--dt 5e-5]
         [--baffle moving,rigid] [--rigid-wall] [--scale 1]
 
@@ -564,6 +564,8 @@ def _coupled_case(args):
 
     case = load_case(args.case)
     numerics = {"element_size": args.h} if args.h else {}
+    if getattr(args, "surface_cell", None) is not None:  # D163's top-row height, m
+        numerics["surface_cell_min"] = args.surface_cell
     return case.model_copy(update={
         "baffles": case.baffles.model_copy(update={"thickness": args.thickness}),
         "numerics": case.numerics.model_copy(update=numerics)})
@@ -574,6 +576,7 @@ def cmd_record(args) -> dict:
     rec = record_coupled(case, args.end_time, args.progress)
     peak_work = float(rec["work"].max())
     out = {"case": args.case, "h": case.numerics.element_size, "thickness": args.thickness,
+           "surface_cell_min": case.numerics.surface_cell_min,
            "end_time": float(rec["t"][-1]), "stopped": rec["stopped"], "steps": rec["steps"],
            "coupled_loss": float(rec["loss"][-1]),
            "fuel_work": float(rec["fuel_work"][-1]),
@@ -710,6 +713,9 @@ def main(argv=None) -> None:
     rc.add_argument("--thickness", type=float, default=0.003, help="baffle thickness t_B, m")
     rc.add_argument("--h", type=float, default=None, help="element size, m (default: the case's)")
     rc.add_argument("--end-time", type=float, default=0.06)
+    rc.add_argument("--surface-cell", type=float, default=None,
+                    help="least height of the fuel's top cell row, m (numerics."
+                         "surface_cell_min, D163; default: the case's; 0: as graded)")
     rc.add_argument("-o", "--output", default=None, help="record file (.npz)")
     rc.add_argument("--progress", type=int, default=0, help="print the time every N steps")
     pr = sub.add_parser("prescribed", help="benchmark 2: the fuel alone driven by a record")

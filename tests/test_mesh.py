@@ -149,3 +149,54 @@ def test_mesh_generation_is_fast():
     fuel, _ = tank_meshes(case)
     assert len(fuel.cells) > 5000
     assert time.perf_counter() - t0 < 2.0  # generous: ~0.05 s measured
+
+
+def _wall_cells(fuel, shell):
+    """Heights of the wetted wall's fuel cells (bottom to top) and the wall shell's elements."""
+    z = np.unique(fuel.points[fuel.boundary_nodes("wall"), 1])
+    wall = shell.part_elements("wall")
+    lengths = np.linalg.norm(np.diff(shell.points[shell.elements[wall]], axis=1)[:, 0], axis=1)
+    return np.diff(z), lengths
+
+
+def test_top_wall_cell_at_least_surface_cell_min():
+    """D163: with element_size below numerics.surface_cell_min the top row of fuel cells (the
+    wetted wall's top cell, where the sliding contact node lives) is surface_cell_min tall, the
+    cells under it grow to it with ratio <= 1.15, the volume is unchanged, and the wall shell
+    shares the nodes (its top wetted element is as tall). Scaled: h = 0.02 m, minimum 0.05 m
+    (the paper case's h = 0.0025 m, minimum 5 mm, in fuel_axes below)."""
+    case = case_from_dict({"baffles": {"count": 1, "hole_diameter": 0.2},
+                           "numerics": {"element_size": 0.02, "surface_cell_min": 0.05}})
+    fuel, shell = tank_meshes(case)
+    cells, lengths = _wall_cells(fuel, shell)
+    assert cells[-1] >= 0.05 * (1 - 1e-9)
+    # ratios <= 1.15, at the joint to the graded cells 1.15 x h / the graded cell below it
+    # (0.0197 m of h = 0.02 m here: the graded segment ends a little under h)
+    ratios = np.maximum(cells[1:] / cells[:-1], cells[:-1] / cells[1:])
+    joint = np.argmax(ratios)
+    assert ratios[joint] <= 1.15 * 0.02 / cells[joint] * (1 + 1e-9)
+    assert np.all(np.delete(ratios, joint) < 1.151)
+    assert np.any(np.isclose(lengths, cells[-1], rtol=1e-9))
+    exact = math.pi * (case.tank.diameter / 2) ** 2 * case.fuel.fill_height
+    assert abs(fuel.volume() / exact - 1) < 1e-10
+    from tankfsi.mesh.grading import fuel_axes
+
+    paper = case_from_dict({"baffles": {"count": 1, "hole_diameter": 0.2}})
+    for h in (0.0035, 0.0025):
+        _, z_segs = fuel_axes(paper.geometry(), h, 0.25, 0.005)
+        top = z_segs[-1].nodes()
+        assert top[-1] == paper.fuel.fill_height
+        assert top[-1] - top[-2] == pytest.approx(0.005, rel=1e-9)  # was h (D160)
+
+
+def test_surface_cell_rule_leaves_coarser_meshes_unchanged():
+    """D163: element_size >= surface_cell_min (the paper-resolution h = 0.01 m and 0.005 m with
+    the default 5 mm) gives the mesh of the plain grading, node for node."""
+    for h in (0.01, 0.005):
+        meshes = [tank_meshes(case_from_dict({"baffles": {"count": 1, "hole_diameter": 0.2},
+                                              "numerics": {"element_size": h,
+                                                           "surface_cell_min": s}}))
+                  for s in (0.005, 0.0)]
+        (fa, sa), (fb, sb) = meshes
+        assert np.array_equal(fa.points, fb.points) and np.array_equal(fa.cells, fb.cells)
+        assert np.array_equal(sa.points, sb.points)

@@ -212,6 +212,13 @@ class Numerics(Section):
         0.25, gt=0, le=1,
         description="smallest/base element size at baffle edges, baffles, bottom and wall",
     )
+    surface_cell_min: float = Field(
+        0.005, ge=0, description="least height of the fuel's top cell row, m: the wetted "
+        "wall's top cell, where the sliding contact node lives, must be taller than the "
+        "free surface's drop at the wall or the contact node reaches the wall node below "
+        "it (D160; ~3.2 mm in the paper's one-baffle case); with element_size below it the "
+        "cells under the fill height grow to it (D163; axisymmetric model; 0: as graded)",
+    )
     structure_element_size: Positive | None = Field(
         None, description="shell element size on dry parts (wall above H_F, top), m; "
         "default element_size",

@@ -272,7 +272,8 @@ def estimated_cost(case_toml: str) -> float:
 
     case = case_from_dict(tomllib.loads(case_toml))
     n = case.numerics
-    r_segs, z_segs = fuel_axes(case.geometry(), n.element_size, n.edge_grading)
+    surface_cell = n.surface_cell_min if case.model == "axisymmetric" else 0.0
+    r_segs, z_segs = fuel_axes(case.geometry(), n.element_size, n.edge_grading, surface_cell)
     cells = sum(s.cells for s in r_segs) * sum(s.cells for s in z_segs)
     dt = n.dt if n.time_step == "fixed" and n.dt else n.max_dt
     return cells * n.end_time / dt * (1 + case.baffles.count) ** BAFFLE_COST_EXPONENT

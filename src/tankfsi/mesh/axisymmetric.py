@@ -37,9 +37,11 @@ def gmsh_session():
         gmsh.clear()
 
 
-def fuel_mesh(geo: TankGeometry, element_size: float, edge_grading: float) -> FuelMesh:
-    """Structured quad mesh of the fuel, graded towards baffle edges, baffles, bottom and wall."""
-    r_segs, z_segs = fuel_axes(geo, element_size, edge_grading)
+def fuel_mesh(geo: TankGeometry, element_size: float, edge_grading: float,
+              surface_cell: float = 0.0) -> FuelMesh:
+    """Structured quad mesh of the fuel, graded towards baffle edges, baffles, bottom and wall,
+    its top row at least `surface_cell` tall (D163)."""
+    r_segs, z_segs = fuel_axes(geo, element_size, edge_grading, surface_cell)
     with gmsh_session():
         curves = _build_blocks(r_segs, z_segs)
         gmsh.model.geo.synchronize()
@@ -283,7 +285,7 @@ def tank_meshes(case) -> tuple[FuelMesh, ShellMesh]:
     """Fuel and shell meshes of a validated case (axisymmetric model)."""
     geo = case.geometry()
     n = case.numerics
-    fuel = fuel_mesh(geo, n.element_size, n.edge_grading)
+    fuel = fuel_mesh(geo, n.element_size, n.edge_grading, n.surface_cell_min)
     shell = shell_mesh(geo, fuel, n.structure_element_size or n.element_size,
                        part_thicknesses(case))
     return fuel, shell

@@ -3,6 +3,12 @@
 Each interval between two breakpoints is refined towards its "special" ends (baffle edges,
 baffle planes, the bottom, the wall). An interval with two special ends is split at its
 midpoint. Cells grow geometrically from `h_min` at a special end towards `h` (ratio <= q_max).
+
+The fuel's top cell row (the wetted wall's top cell, where the sliding contact node lives,
+D43) is at least `surface_cell` tall (D163): on a mesh with h below it the cells under the
+fill height grow from h to `surface_cell` (ratio <= q_max; at the joint q_max times h over
+the graded cell below, which ends a little under h), so that the contact node cannot
+slide down onto the wall node below it when the surface at the wall drops (D160).
 """
 
 from __future__ import annotations
@@ -78,11 +84,12 @@ def _ratio_for(n: int, first: float, length: float) -> float:
     return 0.5 * (lo + hi)
 
 
-def fuel_axes(geo, element_size: float, edge_grading: float
+def fuel_axes(geo, element_size: float, edge_grading: float, surface_cell: float = 0.0
               ) -> tuple[list[Segment], list[Segment]]:
     """The r and z segments of the structured fuel mesh of `geo` (a `TankGeometry`): graded
-    towards baffle edges, baffles, bottom and wall. The mesh has sum(r cells) x sum(z cells)
-    quads, which `tankfsi.sweeps` uses to rank cases by cost without meshing them."""
+    towards baffle edges, baffles, bottom and wall, the top row at least `surface_cell` tall
+    (D163; 0: as graded). The mesh has sum(r cells) x sum(z cells) quads, which
+    `tankfsi.sweeps` uses to rank cases by cost without meshing them."""
     h, h_min = element_size, element_size * edge_grading
     r_breaks = _radial_breaks(geo)
     r_special = set(r_breaks) - {0.0}
@@ -91,8 +98,27 @@ def fuel_axes(geo, element_size: float, edge_grading: float
     wet = [b for _, b in geo.wet_baffles()]  # dry baffles (D141) are no part of the fuel
     z_breaks = sorted({geo.bottom_junction, geo.fill_height, *(b.height for b in wet)})
     z_special = set(z_breaks) - {geo.fill_height}
+    z_breaks, top = _surface_rows(z_breaks, h, surface_cell)
     return (graded_segments(r_breaks, r_special, h, h_min),
-            graded_segments(z_breaks, z_special, h, h_min))
+            graded_segments(z_breaks, z_special, h, h_min) + top)
+
+
+def _surface_rows(z_breaks: list[float], h: float, surface_cell: float,
+                  q_max: float = Q_MAX) -> tuple[list[float], list[Segment]]:
+    """The z breaks without the cells under the fill height z_breaks[-1], and those cells when
+    h < `surface_cell` (D163): n cells of h q, h q^2, ..., h q^n = surface_cell with the least n
+    for q <= q_max, i.e. sizes continuous with the h of the graded cells below. Unchanged
+    (no extra segment) when h >= surface_cell or the interval below the fill height is too
+    short for the transition and one h cell under it."""
+    if surface_cell <= h:
+        return z_breaks, []
+    n = max(1, math.ceil(math.log(surface_cell / h) / math.log(q_max) - 1e-9))
+    q = (surface_cell / h) ** (1.0 / n)
+    length = h * q * (q**n - 1) / (q - 1)
+    top, below = z_breaks[-1], z_breaks[-2]
+    if top - length < below + h:
+        return z_breaks, []
+    return z_breaks[:-1] + [top - length], [Segment(top - length, top, n, q)]
 
 
 def _radial_breaks(geo) -> list[float]:
