@@ -329,7 +329,8 @@ class ALEMotion:
             f"{self.initial_h_min:.3g} m (scaled Jacobian {quality:.3g}); the smoothing does "
             "not move its nodes apart (e.g. the sliding contact node on the wall node below "
             "it, D43, D160: make the wall cell under the free surface taller than the surface "
-            "drop, numerics.surface_cell_min, D163). The last good mesh is kept (.last_good_points).",
+            "drop, numerics.surface_cell_min, D163). The last good mesh is kept "
+            "(.last_good_points).",
             points.copy(), x, cell, quality)
 
 
