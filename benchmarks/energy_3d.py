@@ -24,9 +24,8 @@ import numpy as np
 
 from machine_info import machine
 from tankfsi.case import load_case
-from tankfsi.energy import EnergyBalance
+from tankfsi.energy_balance import balance_error, energy_history
 from tankfsi.model import build_model
-from tankfsi.timeloop import run_steps
 
 CASE = Path(__file__).resolve().parents[1] / "cases/3d/paper_no_baffle.toml"
 
@@ -37,21 +36,16 @@ def balance(model_name: str, element_size: float, grading: float, end_time: floa
                             f"numerics.edge_grading={grading}",
                             f"numerics.end_time={end_time}", "output.snapshot_interval=0.0"])
     wall, cpu = time.perf_counter(), time.process_time()
-    model, energy = build_model(case), EnergyBalance()
-
-    def update(_info=None):
-        energy.update(model, model.body_force(model.fuel.state.t))
-
-    update()
-    run_steps(model, end_time, [], update)
-    work = np.array([row["work"] for row in energy.history])
-    gap = np.array([row["stored"] - row["work"] for row in energy.history])
+    model = build_model(case)
+    history = energy_history(model)
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    peak, gap = balance_error(history)
     return {"model": model_name, "fuel_cells": len(model.fuel_mesh.cells),
-            "shells": len(model.shell_mesh.elements), "steps": len(energy.history) - 1,
-            "peak_work_J": float(work.max()), "max_gap": float(np.abs(gap).max() / work.max()),
-            "final_gap": float(gap[-1] / work.max()),
-            "dissipation": float(energy.history[-1]["dissipation"] / work.max()),
-            "wall_s": time.perf_counter() - wall, "cpu_s": time.process_time() - cpu}
+            "shells": len(model.shell_mesh.elements),
+            "steps": len(history["t"]) - 1, "peak_work_J": peak, "max_gap": gap,
+            "final_gap": float((history["stored"] - history["work"])[-1] / peak),
+            "dissipation": float(history["dissipation"][-1] / peak),
+            "wall_s": wall, "cpu_s": cpu}
 
 
 def main() -> None:

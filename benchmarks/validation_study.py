@@ -214,28 +214,17 @@ ENERGY_RUNS = ["no_baffle", "one_baffle", "two_baffles"]
 
 def energy_balance(name: str, end_time: float | None) -> dict:
     """W_g vs K_F + K_S + U_S + D (tankfsi.energy) over the run of a paper case."""
-    from tankfsi.energy import EnergyBalance
-    from tankfsi.space import AXISYMMETRIC
+    from tankfsi.energy_balance import balance_error, energy_history
     from tankfsi.model import build_model
-    from tankfsi.timeloop import run_steps
 
     stem, overrides = RUNS[name]
     if end_time is not None:
         overrides = overrides + [f"numerics.end_time={end_time}"]
-    case = load_case(PAPER / f"{stem}.toml", overrides)
-    model, balance = build_model(case), EnergyBalance()
-
-    def update(_info=None):
-        balance.update(model, AXISYMMETRIC.body_force(case.load, model.fuel.state.t))
-
-    update()
-    run_steps(model, case.numerics.end_time, [], update)
-    h = balance.history
-    work = np.array([r["work"] for r in h])
-    gap = np.array([r["stored"] - r["work"] for r in h])
-    return {"peak_work_J": float(work.max()), "final_gap": float(gap[-1] / work.max()),
-            "max_gap": float(np.abs(gap).max() / work.max()),
-            "dissipation": float(h[-1]["dissipation"] / work.max()), "t": float(h[-1]["t"])}
+    h = energy_history(build_model(load_case(PAPER / f"{stem}.toml", overrides)))
+    peak, gap = balance_error(h)
+    return {"peak_work_J": peak, "final_gap": float((h["stored"] - h["work"])[-1] / peak),
+            "max_gap": gap, "dissipation": float(h["dissipation"][-1] / peak),
+            "t": float(h["t"][-1])}
 
 
 GAUSS = 0.5 / math.sqrt(3.0)  # zeta/t of the 2-point Gauss rule through the thickness

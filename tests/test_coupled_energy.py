@@ -26,24 +26,11 @@ import pytest
 from tankfsi.case import case_from_dict, load_case
 from tankfsi.energy import (EnergyBalance, fuel_body_power, fuel_dissipation_rate,
                             fuel_kinetic_energy, fuel_potential_energy)
-from tankfsi.space import AXISYMMETRIC
+from tankfsi.energy_balance import balance_error, energy_history
 from tankfsi.model import build_model
-from tankfsi.timeloop import run_steps
 
 RHO, R, HF = 815.0, 0.2, 0.9
 M_F = RHO * math.pi * R**2 * HF
-
-
-def energy_history(case) -> dict[str, np.ndarray]:
-    model = build_model(case)
-    balance = EnergyBalance()
-
-    def update(_info=None):
-        balance.update(model, AXISYMMETRIC.body_force(case.load, model.fuel.state.t))
-
-    update()
-    run_steps(model, case.numerics.end_time, [], update)
-    return {k: np.array([row[k] for row in balance.history]) for k in balance.history[0]}
 
 
 def test_energy_terms_of_known_fields(quick_case):
@@ -76,7 +63,7 @@ def test_piston_conserves_energy():
                      "wall_slip": True, "element_size": 0.05, "edge_grading": 1.0,
                      "time_step": "fixed", "dt": 1e-4, "end_time": 0.06},
         "output": {"snapshot_interval": 0.0}})
-    e = energy_history(case)
+    e = energy_history(build_model(case))
     assert e["work"].max() > 20.0  # ~ (m + m_F) a^2 / k: the run does something
     assert np.abs(e["stored"] - e["work"]).max() <= 1e-9 * e["work"].max()
 
@@ -91,7 +78,7 @@ def quick_case():
 def test_tank_energy_balance_without_baffle(quick_case):
     case = load_case(quick_case, ["baffles.count=0", "numerics.end_time=0.06",
                                   "output.snapshot_interval=0.0"])
-    e = energy_history(case)
+    e = energy_history(build_model(case))
     peak = e["work"].max()
     assert peak > 20.0  # J; the plate deflects ~7 mm under the 10 g column
     assert np.abs(e["stored"] - e["work"]).max() <= 0.03 * peak
@@ -104,22 +91,8 @@ def test_tank_energy_balance_without_baffle(quick_case):
 
 def test_baffled_tank_never_creates_energy(quick_case):
     case = load_case(quick_case, ["numerics.end_time=0.03", "output.snapshot_interval=0.0"])
-    e = energy_history(case)
+    e = energy_history(build_model(case))
     assert (e["stored"] - e["work"]).max() <= 5e-3 * e["work"].max()
-
-
-def _balance_error(case) -> tuple[float, float]:
-    model = build_model(case)
-    balance = EnergyBalance()
-
-    def update(_info=None):
-        balance.update(model, model.body_force(model.fuel.state.t))
-
-    update()
-    run_steps(model, case.numerics.end_time, [], update)
-    e = {k: np.array([row[k] for row in balance.history]) for k in balance.history[0]}
-    peak = e["work"].max()
-    return peak, np.abs(e["stored"] - e["work"]).max() / peak
 
 
 @pytest.mark.slow
@@ -133,9 +106,9 @@ def test_3d_tank_energy_balance_without_baffle():
     from conftest import CASES
 
     base = ["numerics.end_time=0.06", "output.snapshot_interval=0.0"]
-    peak, error = _balance_error(load_case(CASES / "3d/quick.toml", base))
-    peak_2d, error_2d = _balance_error(load_case(CASES / "3d/quick.toml",
-                                                 base + ["model='axisymmetric'"]))
+    peak, error = balance_error(energy_history(build_model(load_case(CASES / "3d/quick.toml", base))))
+    peak_2d, error_2d = balance_error(energy_history(build_model(
+        load_case(CASES / "3d/quick.toml", base + ["model='axisymmetric'"]))))
     assert peak == pytest.approx(peak_2d, rel=0.02)  # ~31 J
     assert abs(error - error_2d) <= 0.005
     assert error <= 0.08

@@ -114,19 +114,29 @@ def check_state(model: Model, t: float) -> None:
                                              f"{np.abs(u).max():.3g} m > D/4 = {limit:.3g} m"))
 
 
+def surface_points(model: Model) -> Callable[[], np.ndarray]:
+    """The current free-surface node positions; the nodes looked up once per mesh (the first
+    mesh, then each remeshed one)."""
+    cached = [None, None]  # the mesh the surface nodes are of, and the nodes
+
+    def points() -> np.ndarray:
+        if cached[0] is not model.fuel_mesh:
+            cached[:] = model.fuel_mesh, model.fuel_mesh.boundary_nodes("free_surface")
+        return model.fuel.state.points[cached[1]]
+    return points
+
+
 def dry_baffle_check(model: Model) -> Callable[[float], None]:
     """A check of the dry baffles (D141) after a step: they have no fuel on them, so stop if
     the free surface under one (r at least its hole radius) rises to its lower face, which the
     model does not handle. The baffles are looked up once, the surface nodes once per mesh."""
     dry = model.case.geometry().dry_baffles() if model.space.dim == 2 else []
-    cached = [None, None]  # the mesh the surface nodes are of, and the nodes
+    surface = surface_points(model)
 
     def check(t: float) -> None:
         if not dry:
             return
-        if cached[0] is not model.fuel_mesh:  # the first mesh, or a remeshed one
-            cached[:] = model.fuel_mesh, model.fuel_mesh.boundary_nodes("free_surface")
-        x = model.fuel.state.points[cached[1]]
+        x = surface()
         for k, b in dry:
             under = x[x[:, 0] >= b.hole_radius, 1]
             if len(under) and under.max() >= b.height - 0.5 * b.thickness:
@@ -150,12 +160,10 @@ def top_plate_check(model: Model) -> Callable[[float], None]:
     top = model.shell_mesh.points[model.shell_mesh.part_nodes("top")]
     top = top[np.argsort(top[:, 0])]
     half = 0.5 * model.case.tank.top_thickness
-    cached = [None, None]  # the mesh the surface nodes are of, and the nodes
+    surface = surface_points(model)
 
     def check(t: float) -> None:
-        if cached[0] is not model.fuel_mesh:
-            cached[:] = model.fuel_mesh, model.fuel_mesh.boundary_nodes("free_surface")
-        x = model.fuel.state.points[cached[1]]
+        x = surface()
         gap = np.interp(x[:, 0], top[:, 0], top[:, 1]) - half - x[:, 1]
         if gap.min() <= 0.0:
             r, z = x[np.argmin(gap)]
