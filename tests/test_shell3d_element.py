@@ -285,3 +285,33 @@ def test_pressure_from_a_hexahedral_fuel_mesh(above):
     f = pl.forces(s, s.zeros(), np.full(len(points), 1e3))
     assert s.translations(f).sum(axis=0) == pytest.approx([0, 0, -1e3 if above else 1e3],
                                                           abs=1e-9)
+
+
+def test_reference_factors_reproduce_the_stiffness_matrices():
+    """D185: the kept upper Cholesky factors U of the covariant plane-stress matrix
+    J Tm^T Cp Tm and of the MITC4 shear matrix give back those matrices (U^T U, 1e-12) on a
+    distorted panel, and a plane-stress law that is not positive definite is refused naming
+    the element."""
+    from tankfsi.shells.quad import kinematics as k
+    X = np.ascontiguousarray(_distorted_panel().points[_distorted_panel().elements])
+    n, E, nu, h = len(X), 7.0e10, 0.3, 0.02
+    Xg, Cg, A, Xt, mod = k.reference_arrays(X, np.full(n, h), np.full(n, E), np.full(n, nu))
+    T, Tm = np.zeros((2, 2)), np.zeros((3, 3))
+    Cp = np.array([[1, nu, 0], [nu, 1, 0], [0, 0, (1 - nu) / 2]])
+    G, W = E / (2 * (1 + nu)), np.zeros((2, 4))
+    for e in range(n):
+        shear = np.zeros((4, 4))
+        for gp in range(4):
+            J = k.frame(Xg[e, gp, 0], Xg[e, gp, 1], T)
+            k.strain_transformation(T, Tm)
+            U = Cg[e, gp]
+            assert np.allclose(np.tril(U, -1), 0.0)
+            np.testing.assert_allclose(U.T @ U, J * Tm.T @ Cp @ Tm, rtol=1e-12, atol=1e-12 * J)
+            k.shear_weights(gp, T, W)
+            shear += J * k.SHEAR_CORRECTION * G * h * W.T @ W
+        np.testing.assert_allclose(A[e].T @ A[e], shear, rtol=1e-12,
+                                   atol=1e-12 * np.abs(shear).max())
+    np.testing.assert_allclose(mod[:, :2] ** 2, [[E * h / (1 - nu ** 2),
+                                                   E * h ** 3 / (12 * (1 - nu ** 2))]] * n)
+    with pytest.raises(ShellError, match="shell element 0.*poisson_ratio"):
+        k.reference_arrays(X, np.full(n, h), np.full(n, E), np.full(n, 1.5))

@@ -28,17 +28,18 @@ The energy is hyperelastic (W = 1/2 int e . S dA), so the tangent
 K = int (B^T C B + sum_i S_i d^2 e_i/dq^2) dA is exact and symmetric; the second derivatives
 are formed as the Hessian of S . e with S fixed (geometric stiffness, module code).
 
-Evaluation (D130, D131, D180, D181): the element works on the covariant strains; everything
-of the reference configuration is computed once per structure (`reference_geometry`): with
-e_local = Tm e_cov, the membrane and bending energies are 1/2 e_cov . (c J Tm^T Cp Tm) e_cov,
-and the MITC4 shear energy summed over the Gauss points is 1/2 gamma_t . A gamma_t in the four
-tying values (A = k G t sum_g J W_g^T W_g). The directors d_a, their derivatives and the
-director-curvature term of the tangent are the assembly's, once per node and reference
+Evaluation (D130, D131, D180, D181, D185): the element works on the covariant strains;
+everything of the reference configuration is computed once per structure
+(`reference_geometry`): with e_local = Tm e_cov, the membrane and bending energies are
+1/2 e_cov . (c J Tm^T Cp Tm) e_cov, and the MITC4 shear energy summed over the Gauss points
+is 1/2 gamma_t . A gamma_t in the four tying values (A = k G t sum_g J W_g^T W_g); both
+matrices are kept as their upper Cholesky factors. The directors d_a, their derivatives and
+the director-curvature term of the tangent are the assembly's, once per node and reference
 director (D181). Inside the element loop only the current state is formed: the 12 membrane
 rows (translations), 12 bending and 4 shear rows (all 24 DOFs, in the split order of
-SPLIT_ORDER: the four nodes' translations, then their rotations), on flat 16 x 24 arrays, and
-Ke = B^T (C B) on and above its diagonal 4 x 4 blocks by rank-8 updates along the contiguous
-columns (D180).
+SPLIT_ORDER: the four nodes' translations, then their rotations), scaled by the Cholesky
+factors (B~ = sqrt(c) U B, D185), on flat 16 x 24 arrays, and Ke = B~^T B~ on and above its
+diagonal 4 x 4 blocks by rank-8 updates along the contiguous columns (D180).
 
 Drilling (D103): the strain energy does not depend on the component of psi_a that turns D_a
 about itself; a penalty 1/2 k_d (psi_a . D_a)^2 per element node, k_d = DRILLING D_b A_e/A_e
@@ -56,6 +57,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..errors import ShellError
 from .director import director
 
 SHEAR_CORRECTION = 5.0 / 6.0
@@ -173,18 +175,42 @@ def shear_weights(gp, T, W):
 
 
 @njit(cache=True)
+def upper_cholesky(M, n):
+    """M[:n, :n] = U with U^T U = M (U upper triangular; M symmetric, overwritten);
+    returns False if M is not positive definite."""
+    for i in range(n):
+        for j in range(i, n):
+            acc = M[i, j]
+            for k in range(i):
+                acc -= M[k, i] * M[k, j]
+            if j == i:
+                if acc <= 0.0:
+                    return False
+                M[i, i] = math.sqrt(acc)
+            else:
+                M[i, j] = acc / M[i, i]
+    for i in range(n):
+        for j in range(i):
+            M[i, j] = 0.0
+    return True
+
+
+@njit(cache=True)
 def reference_geometry(X, h, E, nu, Xg, Cg, A, Xt, mod):
     """Everything of the reference configuration, once per structure (D130): per element e
-    and Gauss point g the base vectors Xg[e, g] = (X_,xi, X_,eta) and the covariant
-    plane-stress matrix Cg[e, g] = J Tm^T Cp Tm (Cp of `plane_stress` with k = 1, Tm of
-    `strain_transformation`); the shear matrix A[e] = k G t sum_g J W_g^T W_g (4 x 4, W of
-    `shear_weights`: the shear energy is 1/2 gamma_t . A gamma_t in the tying values); the
-    tying base vectors Xt[e, t] = X_,k at tying point t; mod[e] = (E t/(1-nu^2),
-    E t^3/(12 (1-nu^2)), k_d)."""
+    and Gauss point g the base vectors Xg[e, g] = (X_,xi, X_,eta) and the upper Cholesky
+    factor Cg[e, g] = U (U^T U = J Tm^T Cp Tm, the covariant plane-stress matrix; Cp of
+    `plane_stress` with k = 1, Tm of `strain_transformation`); the upper Cholesky factor A[e]
+    of the shear matrix k G t sum_g J W_g^T W_g (4 x 4, W of `shear_weights`: the shear
+    energy is 1/2 gamma_t . (A^T A) gamma_t in the tying values); the tying base vectors
+    Xt[e, t] = X_,k at tying point t; mod[e] = (sqrt(E t/(1-nu^2)), sqrt(E t^3/(12
+    (1-nu^2))), k_d): the element works on strain rows scaled by these factors (D185).
+    Returns the first element whose matrices are not positive definite, or -1."""
     T, Tm, W, CT = np.zeros((2, 2)), np.zeros((3, 3)), np.zeros((2, 4)), np.zeros((3, 3))
+    bad = -1
     for k in range(X.shape[0]):
         cm, cb, cs = moduli(h[k], E[k], nu[k])
-        mod[k, 0], mod[k, 1], mod[k, 2] = cm, cb, DRILLING * cb
+        mod[k, 0], mod[k, 1], mod[k, 2] = math.sqrt(cm), math.sqrt(cb), DRILLING * cb
         A[k] = 0.0
         for g in range(4):
             dN = GP_DN[g]
@@ -199,12 +225,17 @@ def reference_geometry(X, h, E, nu, Xg, Cg, A, Xt, mod):
                 for s in range(3):
                     Cg[k, g, r, s] = J * (Tm[0, r] * CT[0, s] + Tm[1, r] * CT[1, s]
                                           + Tm[2, r] * CT[2, s])
+            if not upper_cholesky(Cg[k, g], 3) and bad < 0:
+                bad = k
             shear_weights(g, T, W)
             for t in range(4):
                 for s in range(4):
                     A[k, t, s] += J * cs * (W[0, t] * W[0, s] + W[1, t] * W[1, s])
+        if not upper_cholesky(A[k], 4) and bad < 0:
+            bad = k
         for t in range(4):
             _combine(TY_DN[t, :, TYING_DIRECTION[t]], X[k], Xt[k, t])
+    return bad
 
 
 def reference_arrays(X, h, E, nu):
@@ -212,22 +243,23 @@ def reference_arrays(X, h, E, nu):
     n = X.shape[0]
     out = (np.zeros((n, 4, 2, 3)), np.zeros((n, 4, 3, 3)), np.zeros((n, 4, 4)),
            np.zeros((n, 4, 3)), np.zeros((n, 3)))
-    reference_geometry(X, h, E, nu, *out)
+    bad = reference_geometry(X, h, E, nu, *out)
+    if bad >= 0:
+        raise ShellError(f"shell element {bad}: its stiffness matrices are not positive "
+                         "definite (a degenerate element, or |poisson_ratio| >= 1)")
     return out
 
 
 @njit(cache=True)
 def workspace():
     """Scratch arrays of the element evaluations, allocated once per assembly (none inside
-    the element loop). The membrane rows Bm, CBm have 16 rows (the last 4 stay zero) so that
-    `_material` takes both in passes of 8 rows (D180)."""
-    rows = np.zeros((4, 16 * WIDTH))  # Bm, CBm, Bs, CBs flat, and their 16 x WIDTH views
-    Bm, CBm = rows[0].reshape(16, WIDTH), rows[1].reshape(16, WIDTH)
-    Bs, CBs = rows[2].reshape(16, WIDTH), rows[3].reshape(16, WIDTH)
+    the element loop). The membrane rows Bm have 16 rows (the last 4 stay zero) so that
+    `_material` takes them in passes of 8 rows (D180)."""
+    rows = np.zeros((2, 16 * WIDTH))  # Bm, Bs flat, and their 16 x WIDTH views
+    Bm, Bs = rows[0].reshape(16, WIDTH), rows[1].reshape(16, WIDTH)
     return (np.zeros((4, 3)), np.zeros((4, 3, 3)), np.zeros(3), np.zeros((4, 3)),
-            np.zeros((4, 3)), Bm, CBm, Bs, CBs, np.zeros((8, 3)), np.zeros((4, 3)),
-            np.zeros(4), np.zeros(4), np.zeros(24), np.zeros((4, 4)), np.zeros((4, 4)),
-            np.zeros((4, 3)), np.zeros((3, 3)), np.zeros(6), rows)
+            np.zeros((4, 3)), Bm, Bs, np.zeros((8, 3)), np.zeros((4, 3)), np.zeros(4),
+            np.zeros(4), np.zeros(24), np.zeros((4, 4)), np.zeros((4, 4)), np.zeros(6), rows)
 
 
 @njit(cache=True)
@@ -317,19 +349,21 @@ def element_force_tangent(D, q, d, L, dd, Xg, Cg, A, Xt, mod, linear, tangent, f
     SPLIT_ORDER), and its strain energy; q node-major; (d, L, dd): the nodal directors of
     `director` at the element's nodes (formed once per node by the assembly, D181); (Xg, Cg,
     A, Xt, mod): the element's reference arrays (`reference_geometry`); ws: `workspace()`.
-    Ke holds every term but the director curvature v_a . d^2 d_a / d psi_a^2 of the psi_a-psi_a
-    blocks: V[a] gets v_a, and the assembly adds the term once per node for the sum of its
-    elements' v_a (linear in v_a, D181). tangent=False: the same fe and energy, Ke and V not
-    touched (the residuals of a Newton with a kept LU, D87)."""
-    _, _, _, u, _, Bm, _, Bs, _, v, xt, values, fq, qs, Guu, Gup, _, _, S, rows = ws
-    Bmf, CBm, Bsf, CBs = rows[0], rows[1], rows[2], rows[3]  # flat (D180)
+    The strain rows are scaled by the Cholesky factors of the stiffness (D185): with y = s U e
+    (U^T U = C), the energy is |y|^2 / 2, fe = B~^T y and the material stiffness B~^T B~ for
+    the scaled rows B~ = s U B. Ke holds every term but the director curvature v_a . d^2 d_a /
+    d psi_a^2 of the psi_a-psi_a blocks: V[a] gets v_a, and the assembly adds the term once
+    per node for the sum of its elements' v_a (linear in v_a, D181). tangent=False: the same
+    fe and energy, Ke and V not touched (the residuals of a Newton with a kept LU, D87)."""
+    _, _, _, u, _, Bm, Bs, v, xt, values, fq, qs, Guu, Gup, S, rows = ws
+    Bmf, Bsf = rows[0], rows[1]  # flat (D180)
     for a in range(4):
         for i in range(3):
             u[a, i] = 0.0 if linear else q[6 * a + i]
     if linear:
         for s in range(24):
             qs[s] = q[SPLIT_ORDER[s]]
-    cm, cb, kd = mod[0], mod[1], mod[2]
+    sm, sb, kd = mod[0], mod[1], mod[2]
     fe[:] = 0.0
     Guu[:, :] = 0.0
     Gup[:, :] = 0.0
@@ -338,18 +372,22 @@ def element_force_tangent(D, q, d, L, dd, Xg, Cg, A, Xt, mod, linear, tangent, f
     for g in range(4):
         c0, c1, c2, k0, k1, k2 = gauss_rows(g, Xg, u, d, dd, L, Bm, Bs, v)
         r0 = 3 * g
+        o = r0 * WIDTH
         if linear:
             c0, c1, c2 = _row_dot(Bm[r0], qs, 12), _row_dot(Bm[r0 + 1], qs, 12), \
                 _row_dot(Bm[r0 + 2], qs, 12)
             k0, k1, k2 = _row_dot(Bs[r0], qs, 24), _row_dot(Bs[r0 + 1], qs, 24), \
                 _row_dot(Bs[r0 + 2], qs, 24)
-        C = Cg[g]
-        for r in range(3):
-            S[r] = cm * (C[r, 0] * c0 + C[r, 1] * c1 + C[r, 2] * c2)
-            S[3 + r] = cb * (C[r, 0] * k0 + C[r, 1] * k1 + C[r, 2] * k2)
-        energy += 0.5 * (c0 * S[0] + c1 * S[1] + c2 * S[2] + k0 * S[3] + k1 * S[4]
-                         + k2 * S[5])
-        o = r0 * WIDTH
+        U = Cg[g]
+        S[0] = sm * (U[0, 0] * c0 + U[0, 1] * c1 + U[0, 2] * c2)  # y = s U e
+        S[1] = sm * (U[1, 1] * c1 + U[1, 2] * c2)
+        S[2] = sm * U[2, 2] * c2
+        S[3] = sb * (U[0, 0] * k0 + U[0, 1] * k1 + U[0, 2] * k2)
+        S[4] = sb * (U[1, 1] * k1 + U[1, 2] * k2)
+        S[5] = sb * U[2, 2] * k2
+        energy += 0.5 * (S[0] * S[0] + S[1] * S[1] + S[2] * S[2] + S[3] * S[3] + S[4] * S[4]
+                         + S[5] * S[5])
+        _unscale(U, sm, sb, S)  # the covariant resultants (s U)^T y = c C e
         for j in range(12):
             fe[j] += Bmf[o + j] * S[0] + Bmf[o + WIDTH + j] * S[1] \
                 + Bmf[o + 2 * WIDTH + j] * S[2]
@@ -357,44 +395,73 @@ def element_force_tangent(D, q, d, L, dd, Xg, Cg, A, Xt, mod, linear, tangent, f
             fe[j] += Bsf[o + j] * S[3] + Bsf[o + WIDTH + j] * S[4] \
                 + Bsf[o + 2 * WIDTH + j] * S[5]
         if tangent:
-            for r in range(3):
-                p, c0, c1, c2 = o + r * WIDTH, cm * C[r, 0], cm * C[r, 1], cm * C[r, 2]
-                for j in range(12):
-                    CBm[p + j] = c0 * Bmf[o + j] + c1 * Bmf[o + WIDTH + j] \
-                        + c2 * Bmf[o + 2 * WIDTH + j]
-                c0, c1, c2 = cb * C[r, 0], cb * C[r, 1], cb * C[r, 2]
-                for j in range(24):
-                    CBs[p + j] = c0 * Bsf[o + j] + c1 * Bsf[o + WIDTH + j] \
-                        + c2 * Bsf[o + 2 * WIDTH + j]
+            _scale_rows(U, sm, Bmf, o, 12)
+            _scale_rows(U, sb, Bsf, o, 24)
             if not linear:
                 _gauss_geometric(g, S, v, Guu, Gup, V)
     tying_rows(Xt, u, d, dd, L, Bs, xt, values, v)
-    for t in range(4):
-        if linear:
-            values[t] = _row_dot(Bs[12 + t], qs, 24)
-    for t in range(4):
-        fq[t] = A[t, 0] * values[0] + A[t, 1] * values[1] + A[t, 2] * values[2] \
-            + A[t, 3] * values[3]
-        energy += 0.5 * values[t] * fq[t]
     o = 12 * WIDTH
+    if linear:
+        for t in range(4):
+            values[t] = _row_dot(Bs[12 + t], qs, 24)
+    for t in range(4):  # y = A gamma (A: the upper Cholesky factor)
+        fq[t] = A[t, t] * values[t]
+        for s in range(t + 1, 4):
+            fq[t] += A[t, s] * values[s]
+        energy += 0.5 * fq[t] * fq[t]
+    for s in range(3, -1, -1):  # the shear forces A^T y, conjugate to the tying values
+        fq[s] = A[s, s] * fq[s]
+        for t in range(s):
+            fq[s] += A[t, s] * fq[t]
     for j in range(24):
         fe[j] += Bsf[o + j] * fq[0] + Bsf[o + WIDTH + j] * fq[1] \
             + Bsf[o + 2 * WIDTH + j] * fq[2] + Bsf[o + 3 * WIDTH + j] * fq[3]
     energy += _drilling_force(D, q, kd, fe)
     if not tangent:
         return energy
-    for t in range(4):
-        p, a0, a1, a2, a3 = (12 + t) * WIDTH, A[t, 0], A[t, 1], A[t, 2], A[t, 3]
-        for j in range(24):
-            CBs[p + j] = a0 * Bsf[o + j] + a1 * Bsf[o + WIDTH + j] + a2 * Bsf[o + 2 * WIDTH + j] \
-                + a3 * Bsf[o + 3 * WIDTH + j]
+    _scale_shear_rows(A, Bsf, o)
     Ke[:] = 0.0
     if not linear:
         _tying_geometric(fq, xt, Gup, V)
         _add_geometric(L, Guu, Gup, Ke)
     _drilling_tangent(D, kd, Ke)
-    _material(Bmf, CBm, Bsf, CBs, Ke)
+    _material(Bmf, Bsf, Ke)
     return energy
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _scale_rows(U, s, Bf, o, n):
+    """The three rows of a Gauss point (flat from o, n columns) -> s U B (U upper
+    triangular), in place (D185)."""
+    u00, u01, u02, u11, u12, u22 = s * U[0, 0], s * U[0, 1], s * U[0, 2], s * U[1, 1], \
+        s * U[1, 2], s * U[2, 2]
+    for j in range(n):
+        b0, b1, b2 = Bf[o + j], Bf[o + WIDTH + j], Bf[o + 2 * WIDTH + j]
+        Bf[o + j] = u00 * b0 + u01 * b1 + u02 * b2
+        Bf[o + WIDTH + j] = u11 * b1 + u12 * b2
+        Bf[o + 2 * WIDTH + j] = u22 * b2
+
+
+@njit(cache=True, inline="always")
+def _unscale(U, sm, sb, S):
+    """S (the scaled strains y) -> the covariant resultants (s U)^T y, in place."""
+    for o, s in ((0, sm), (3, sb)):
+        y0, y1, y2 = S[o], S[o + 1], S[o + 2]
+        S[o] = s * U[0, 0] * y0
+        S[o + 1] = s * (U[0, 1] * y0 + U[1, 1] * y1)
+        S[o + 2] = s * (U[0, 2] * y0 + U[1, 2] * y1 + U[2, 2] * y2)
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _scale_shear_rows(A, Bsf, o):
+    """The four tying rows Bs[12 + t] (flat from o) -> A Bs (A upper triangular, D185)."""
+    for j in range(24):
+        b0, b1, b2, b3 = Bsf[o + j], Bsf[o + WIDTH + j], Bsf[o + 2 * WIDTH + j], \
+            Bsf[o + 3 * WIDTH + j]
+        Bsf[o + j] = A[0, 0] * b0 + A[0, 1] * b1 + A[0, 2] * b2 + A[0, 3] * b3
+        Bsf[o + WIDTH + j] = A[1, 1] * b1 + A[1, 2] * b2 + A[1, 3] * b3
+        Bsf[o + 2 * WIDTH + j] = A[2, 2] * b2 + A[2, 3] * b3
+        Bsf[o + 3 * WIDTH + j] = A[3, 3] * b3
 
 
 @njit(cache=True, fastmath=True, inline="always")
@@ -424,16 +491,16 @@ def _rank8(B, CB, r, n, Ke):
 
 
 @njit(cache=True, fastmath=True)
-def _material(Bm, CBm, Bs, CBs, Ke):
-    """Ke += Bs^T CBs (the 12 bending and 4 shear rows, all DOFs) + Bm^T CBm (the 12
-    membrane rows and 4 zero rows, translations only; C symmetric) on and above the diagonal
-    4 x 4 blocks, in rank-8 updates (`_rank8`); then the lower triangle is mirrored from the
-    upper one (D131): of the other terms of Ke only their upper part counts. All arrays flat
-    (16 x WIDTH, WIDTH x WIDTH row-major)."""
-    _rank8(Bs, CBs, 0, 24, Ke)
-    _rank8(Bs, CBs, 8, 24, Ke)
-    _rank8(Bm, CBm, 0, 12, Ke)
-    _rank8(Bm, CBm, 8, 12, Ke)
+def _material(Bm, Bs, Ke):
+    """Ke += Bs^T Bs (the 12 bending and 4 shear rows, all DOFs) + Bm^T Bm (the 12 membrane
+    rows and 4 zero rows, translations only), the rows scaled (D185), on and above the
+    diagonal 4 x 4 blocks, in rank-8 updates (`_rank8`); then the lower triangle is mirrored
+    from the upper one (D131): of the other terms of Ke only their upper part counts. All
+    arrays flat (16 x WIDTH, WIDTH x WIDTH row-major)."""
+    _rank8(Bs, Bs, 0, 24, Ke)
+    _rank8(Bs, Bs, 8, 24, Ke)
+    _rank8(Bm, Bm, 0, 12, Ke)
+    _rank8(Bm, Bm, 8, 12, Ke)
     for i in range(4, 24):
         for j in range((i // 4) * 4):
             Ke[i * WIDTH + j] = Ke[j * WIDTH + i]

@@ -74,7 +74,7 @@ def resultants(structure: QuadShellStructure, u: np.ndarray, elements: np.ndarra
 def _resultants(D, ue, Xg, Xt, h, E, nu, linear, S, frames):
     """The strains of `kinematics` (covariant, with their rows for the linear model) turned
     to the local frame, e = Tm e_cov, and the local resultants."""
-    d, L, psi, u, dd, Bm, _, Bs, _, v, xt, values, _, qs, _, _, _, _, _, _ = workspace()
+    d, L, psi, u, dd, Bm, Bs, v, xt, values, _, qs, _, _, _, _ = workspace()
     T, Tm, W = np.zeros((2, 2)), np.zeros((3, 3)), np.zeros((2, 4))
     for k in range(D.shape[0]):
         nodal_state(D[k], ue[k], linear, d, L, psi, u, dd)
