@@ -87,6 +87,7 @@ GP_PAIRS = np.stack([GP_DN[:, :, None, 0] * GP_DN[:, None, :, 0],
                      GP_DN[:, :, None, 1] * GP_DN[:, None, :, 1],
                      0.5 * (GP_DN[:, :, None, 0] * GP_DN[:, None, :, 1]
                             + GP_DN[:, :, None, 1] * GP_DN[:, None, :, 0])], axis=1)
+GP_PAIRS_FLAT = np.ascontiguousarray(GP_PAIRS.reshape(4, 3, 16))  # [g, k, 4 a + b]
 
 
 SPLIT_ORDER = np.array([6 * a + i for a in range(4) for i in range(3)]
@@ -259,7 +260,7 @@ def workspace():
     Bm, Bs = rows[0].reshape(16, WIDTH), rows[1].reshape(16, WIDTH)
     return (np.zeros((4, 3)), np.zeros((4, 3, 3)), np.zeros(3), np.zeros((4, 3)),
             np.zeros((4, 3)), Bm, Bs, np.zeros((8, 3)), np.zeros((4, 3)), np.zeros(4),
-            np.zeros(4), np.zeros(24), np.zeros((4, 4)), np.zeros((4, 4)), np.zeros(6), rows)
+            np.zeros(4), np.zeros(24), np.zeros(16), np.zeros(16), np.zeros(6), rows)
 
 
 @njit(cache=True)
@@ -365,8 +366,8 @@ def element_force_tangent(D, q, d, L, dd, Xg, Cg, A, Xt, mod, linear, tangent, f
             qs[s] = q[SPLIT_ORDER[s]]
     sm, sb, kd = mod[0], mod[1], mod[2]
     fe[:] = 0.0
-    Guu[:, :] = 0.0
-    Gup[:, :] = 0.0
+    Guu[:] = 0.0
+    Gup[:] = 0.0
     V[:, :] = 0.0
     energy = 0.0
     for g in range(4):
@@ -509,15 +510,15 @@ def _material(Bm, Bs, Ke):
 @njit(cache=True, fastmath=True)
 def _gauss_geometric(g, S, v, Guu, Gup, V):
     """Accumulate the Hessian of S . e at Gauss point g as node-pair scalars (membrane Guu,
-    bending u-psi Gup) and the vectors V_a contracted with d^2 d_a (psi-psi); S: the
-    covariant resultants (they include the area factor J)."""
-    dN, P = GP_DN[g], GP_PAIRS[g]
+    bending u-psi Gup, flat [4 a + b]) and the vectors V_a contracted with d^2 d_a (psi-psi);
+    S: the covariant resultants (they include the area factor J)."""
+    dN, P = GP_DN[g], GP_PAIRS_FLAT[g]
     s0, s1, s2, m0, m1, m2 = S[0], S[1], S[2], S[3], S[4], S[5]
+    for ab in range(16):
+        Guu[ab] += s0 * P[0, ab] + s1 * P[1, ab] + s2 * P[2, ab]
+        Gup[ab] += m0 * P[0, ab] + m1 * P[1, ab] + m2 * P[2, ab]
     xxi, xeta = v[6], v[7]
     for a in range(4):
-        for b in range(4):
-            Guu[a, b] += s0 * P[0, a, b] + s1 * P[1, a, b] + s2 * P[2, a, b]
-            Gup[a, b] += m0 * P[0, a, b] + m1 * P[1, a, b] + m2 * P[2, a, b]
         w0 = m0 * dN[a, 0] + 0.5 * m2 * dN[a, 1]
         w1 = m1 * dN[a, 1] + 0.5 * m2 * dN[a, 0]
         for i in range(3):
@@ -531,8 +532,9 @@ def _tying_geometric(fq, xt, Gup, V):
     for t in range(4):
         N, dN = TY_N[t], TY_DN[t, :, TYING_DIRECTION[t]]
         for a in range(4):
+            w = fq[t] * dN[a]
             for b in range(4):
-                Gup[a, b] += fq[t] * dN[a] * N[b]
+                Gup[4 * a + b] += w * N[b]
             for i in range(3):
                 V[a, i] += fq[t] * N[a] * xt[t, i]
 
@@ -547,9 +549,9 @@ def _add_geometric(L, Guu, Gup, Ke):
         for i in range(3):
             r = 3 * a + i
             for b in range(4):
-                w = Gup[a, b]
+                w = Gup[4 * a + b]
                 o = r * WIDTH + 3 * b
-                Ke[o + i] = Guu[a, b]
+                Ke[o + i] = Guu[4 * a + b]
                 Ke[o + 12] = w * L[b, i, 0]
                 Ke[o + 13] = w * L[b, i, 1]
                 Ke[o + 14] = w * L[b, i, 2]
