@@ -25,10 +25,10 @@ After editing a numba kernel, remove the checkout's numba caches (`src/**/__pyca
 `*.nbc`): numba checks only the source file of a cached function, so an `assemble_internal`
 cached before an edit of `kinematics.py` keeps the old element kernel (D182).
 
-Measured (2-core Intel Xeon VM, load average 2-4 from other jobs): f_int + K_T 4.7-5.0 ms
-best wall, 4.9-5.0 ms thread CPU time, f_int alone 1.8-1.9 ms; --baseline f86c03b (the D131
-kernel, load 2.0-2.5): ratio 0.70 best wall, 0.73 median, 0.71 CPU, f_int and K_T the same
-to 7e-14 / 3e-16 (docs/shells.md, D130-D132, D180-D182).
+Measured (2-core Intel Xeon VM, quiet: load average 0.7-1.4): f_int + K_T 4.58-4.73 ms best
+wall, medians 4.71-4.90 ms, 4.59-4.66 ms thread CPU time, f_int alone 1.85-1.88 ms (three
+runs); --baseline against the D181 kernel: ratio 0.92-0.94 (D185), f_int and K_T the same to
+8e-14 / 6e-16 (docs/shells.md, D130-D132, D180-D182, D185).
 """
 
 from __future__ import annotations
