@@ -25,12 +25,13 @@ TABLE_STATEMENTS = ["baffles_lower_bottom", "displacement_min_at_2", "stress_min
                     "non_top_baffles_decrease", "largest_lowest_then_top"]
 
 
-def _numbers(published, bottom=None, baffle=None, heights=(), ratios=()):
+def _numbers(published, bottom=None, baffle=None, heights=(), ratios=(), stopped=None):
     return StudyNumbers(list(published.table_II_baffle_numbers),
                         {k: list(v) for k, v in published.table_II.items()},
                         {n: {k: list(v) for k, v in row.items()}
                          for n, row in published.table_III.items()},
-                        list(heights), list(ratios), bottom or {}, baffle or {}, 1.0 / 0.9)
+                        list(heights), list(ratios), bottom or {}, baffle or {}, 1.0 / 0.9,
+                        stopped or {})
 
 
 def test_published_values_in_si_with_sources():
@@ -190,3 +191,36 @@ def test_paper_quick_reduced_end_to_end(tmp_path):
 def test_report_only_needs_a_study(tmp_path):
     result = CliRunner().invoke(app, ["paper", "-o", str(tmp_path), "--report-only"])
     assert result.exit_code == 2 and "no finished paper study" in result.output
+
+
+def test_a_stopped_run_shows_its_maxima_as_lower_bounds():
+    """D145: a one-baffle run that stopped early (its record's partial summary) shows the
+    maxima up to the stop as '>=' values with its stop time in the caption; its frequency and
+    decrement stay undefined, and the grid the checks use keeps NaN."""
+    from tankfsi.report.comparison import parametric_table
+    from tankfsi.report.numbers import StoppedRun
+
+    p = load_published()
+    metrics = ("max_displacement_m", "max_effective_stress_Pa", "response_frequency_Hz",
+               "log_decrement")
+    bottom = {m: {0.25: [7e-3 if m == "max_displacement_m" else 1.0, NAN]} for m in metrics}
+    baffle = {m: {0.25: [5e-3, NAN]} for m in ("max_edge_displacement_m",
+                                               "max_effective_stress_Pa")}
+    record = {"status": "failed", "partial_summary": {
+        "status": "diverged", "run": {"end_time_s": 0.0381},
+        "bottom_centre": {"max_displacement_m": 6.46e-3, "max_effective_stress_Pa": 1.289e8,
+                          "response_frequency_Hz": 63.7, "log_decrement": 1.02},
+        "baffles": {"1": {"max_edge_displacement_m": 5.03e-3,
+                          "max_effective_stress_Pa": 1.326e8}}}}
+    early = StoppedRun.of(record)
+    assert early.stopped_at_s == 0.0381 and "log_decrement" not in early.bottom
+    assert StoppedRun.of({"status": "ok", "partial_summary": record["partial_summary"]}) is None
+    numbers = _numbers(p, bottom, baffle, heights=(0.8, 0.85), ratios=(0.25,),
+                       stopped={(0.25, 0.85): early})
+    table = parametric_table(numbers)
+    row = table.rows[1]
+    assert row[:2] == ["0.25", "0.85"]
+    assert row[2:] == [">= 6.46", ">= 128.9", "n/a", "n/a", ">= 5.03", ">= 132.6"]
+    assert table.rows[0][2] == "7.00"
+    assert "D_B/D = 0.25, H_B/H = 0.85 at 38.1 ms" in table.caption
+    assert math.isnan(numbers.bottom["max_displacement_m"][0.25][1])

@@ -126,6 +126,32 @@ def test_failed_and_invalid_cases_are_recorded(tmp_path, cases_dir):
     assert table[table.status == "invalid"].error.str.contains("fuel.fill_height").all()
 
 
+@register("test-stops")
+def _stops(case, folder):
+    folder.write_text("summary.json", json.dumps(
+        {"status": "diverged", "run": {"end_time_s": 0.02},
+         "bottom_centre": {"max_displacement_m": 1e-3}}))
+    raise RuntimeError("the run stopped at t = 0.02 s (test)")
+
+
+def test_a_stopped_run_keeps_its_partial_summary(tmp_path, cases_dir):
+    """D145: a case that stops after writing its summary records it as partial_summary."""
+    from tankfsi.sweeps import execute_case
+
+    spec, base = read_spec(_spec(tmp_path, cases_dir, "test-stops"))
+    case = expand(spec, base)[0]
+    out = tmp_path / "out"
+    out.mkdir()
+    record = execute_case("test-stops", case.case_toml, str(out), case.key, case.overrides)
+    assert record["status"] == "failed" and "stopped" in record["error"]
+    assert record["partial_summary"]["run"]["end_time_s"] == 0.02
+    saved = json.loads((out / case.key / "record.json").read_text())
+    assert saved["partial_summary"]["bottom_centre"]["max_displacement_m"] == 1e-3
+    one = next(c for c in expand(spec, base) if c.overrides["baffles.count"] == 1)
+    plain = execute_case("test-flaky", one.case_toml, str(out), one.key, one.overrides)
+    assert plain["status"] == "failed" and "partial_summary" not in plain  # no summary written
+
+
 STARTED = []
 
 

@@ -135,6 +135,9 @@ def execute_case(analysis: str, case_toml: str, cases_dir: str, key: str,
     except Exception as err:  # a failed case is a result of the sweep, not its end
         record.update(status="failed", error=f"{type(err).__name__}: {err}",
                       traceback=traceback.format_exc(limit=6))
+        partial_summary = stopped_summary(partial)
+        if partial_summary:
+            record["partial_summary"] = partial_summary
     record["wall_time_s"] = time.perf_counter() - started
     folder.log(f"sweep case {key}: {record['status']} in {record['wall_time_s']:.3f} s")
     write_text_atomic(partial / RECORD, json.dumps(record, indent=1, default=float))
@@ -144,6 +147,19 @@ def execute_case(analysis: str, case_toml: str, cases_dir: str, key: str,
 
 # ----------------------------------------------------------------------------------------------
 # Driver
+
+
+def stopped_summary(folder: Path) -> dict | None:
+    """The summary.json a run that stopped early wrote up to its stop (status 'diverged'),
+    or None (D145)."""
+    path = folder / "summary.json"
+    if not path.exists():
+        return None
+    try:
+        summary = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    return summary if summary.get("status") == "diverged" else None
 
 
 def pending_cases(cases: list[SweepCase], cases_dir: Path, retry_failed: bool) -> list[SweepCase]:

@@ -122,8 +122,15 @@ def failures_section(run: StudyRun) -> list:
     bad = [(c, r) for c, r in zip(run.cases, run.records) if r["status"] != "ok"]
     if not bad:
         return []
-    rows = [[c.label, r["status"], r.get("error", "")[:300]] for c, r in bad]
-    return [Heading("Runs that did not complete"), Table(["case", "status", "error"], rows)]
+    rows = [[c.label, r["status"], _stop_time(r), r.get("error", "")[:300]] for c, r in bad]
+    return [Heading("Runs that did not complete"),
+            Table(["case", "status", "record up to (ms)", "error"], rows)]
+
+
+def _stop_time(record: dict) -> str:
+    """The end of a stopped run's record (its partial summary, D145), or '-'."""
+    end = record.get("partial_summary", {}).get("run", {}).get("end_time_s")
+    return f"{1e3 * end:.1f}" if isinstance(end, (int, float)) else "-"
 
 
 def closing_section(numbers: StudyNumbers, published: Published, checks) -> list:

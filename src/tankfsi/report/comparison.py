@@ -60,20 +60,32 @@ def table_III(ours: StudyNumbers, paper: Published) -> Table:
 
 
 def parametric_table(ours: StudyNumbers) -> Table:
-    """The one-baffle grid: bottom-centre and baffle metrics per (D_B/D, H_B/H)."""
+    """The one-baffle grid: bottom-centre and baffle metrics per (D_B/D, H_B/H); a run that
+    stopped early shows the maxima of its record as lower bounds (D145)."""
     columns = [("bottom", m) for m in BOTTOM_METRICS] + [("baffle", m) for m in BAFFLE_METRICS]
     header = ["D_B/D", "H_B/H"] + [f"{part} {label(m)}" for part, m in columns]
     rows = []
     for r in ours.hole_ratios:
         for j, h in enumerate(ours.heights_over_H):
-            values = [(ours.bottom if part == "bottom" else ours.baffle)[m][r][j]
-                      for part, m in columns]
-            rows.append([f"{r:g}", f"{h:g}"] + [shown(m, v) for (_, m), v in zip(columns,
-                                                                                 values)])
+            early = ours.stopped.get((r, h))
+            cells = []
+            for part, m in columns:
+                value = (ours.bottom if part == "bottom" else ours.baffle)[m][r][j]
+                bound = (early.bottom if part == "bottom" else early.baffle).get(m, math.nan) \
+                    if early is not None else math.nan
+                cells.append(shown(m, value) if math.isfinite(value) or not math.isfinite(bound)
+                             else f">= {shown(m, bound)}")
+            rows.append([f"{r:g}", f"{h:g}"] + cells)
     reference = ["no baffle", "-"] + [shown(m, ours.no_baffle[m]) for m in BOTTOM_METRICS] + \
         ["-"] * len(BAFFLE_METRICS)
-    return Table(header, rows + [reference],
-                 "One baffle (Figures 14-16): ours; the paper publishes these only as plots")
+    caption = "One baffle (Figures 14-16): ours; the paper publishes these only as plots"
+    if ours.stopped:
+        stops = "; ".join(f"D_B/D = {r:g}, H_B/H = {h:g} at {1e3 * e.stopped_at_s:.1f} ms"
+                          for (r, h), e in sorted(ours.stopped.items()))
+        caption += (f". '>=': the maximum of a run that stopped before the end time ({stops}; "
+                    "see 'Runs that did not complete'), over its record up to the stop: a lower "
+                    "bound, not used by the checks")
+    return Table(header, rows + [reference], caption)
 
 
 def agreement_summary(ours: StudyNumbers, paper: Published) -> dict[str, list[float]]:

@@ -1,5 +1,7 @@
 """Our numbers of the study, in the shapes of the paper's tables (SI units; NaN where a run
-failed or a metric is undefined, e.g. a frequency from a record shorter than two periods)."""
+failed or a metric is undefined, e.g. a frequency from a record shorter than two periods).
+A one-baffle run that stopped early keeps, apart from the grid, the maxima of its record up to
+the stop: lower bounds of the study's maxima, shown but not used by the checks (D145)."""
 
 from __future__ import annotations
 
@@ -12,6 +14,27 @@ NAN = float("nan")
 BOTTOM_METRICS = ("max_displacement_m", "max_effective_stress_Pa", "response_frequency_Hz",
                   "log_decrement")
 BAFFLE_METRICS = ("max_edge_displacement_m", "max_effective_stress_Pa")
+PEAK_METRICS = ("max_displacement_m", "max_effective_stress_Pa")  # bottom maxima (D145)
+
+
+@dataclass
+class StoppedRun:
+    """A run that stopped before the study's end time: its record's end and the maxima up to
+    it (bottom centre: PEAK_METRICS; the baffle: BAFFLE_METRICS), lower bounds (D145)."""
+
+    stopped_at_s: float
+    bottom: dict[str, float]
+    baffle: dict[str, float]
+
+    @classmethod
+    def of(cls, record: dict) -> "StoppedRun | None":
+        summary = record.get("partial_summary") if record.get("status") == "failed" else None
+        if not summary:
+            return None
+        bottom, baffle = summary.get("bottom_centre", {}), summary.get("baffles", {}).get("1", {})
+        return cls(_value(summary.get("run", {}), "end_time_s"),
+                   {m: _value(bottom, m) for m in PEAK_METRICS},
+                   {m: _value(baffle, m) for m in BAFFLE_METRICS})
 
 
 @dataclass
@@ -24,6 +47,7 @@ class StudyNumbers:
     bottom: dict[str, dict[float, list[float]]]  # one baffle: metric -> D_B/D -> per H_B/H
     baffle: dict[str, dict[float, list[float]]]  # one baffle: baffle metric -> D_B/D -> per H_B/H
     tank_over_fill: float  # H / H_F: H_B/H x this = the baffle height as a share of H_F
+    stopped: dict[tuple[float, float], StoppedRun]  # one baffle: (D_B/D, H_B/H) -> early stop
 
     @property
     def no_baffle(self) -> dict[str, float]:
@@ -47,8 +71,16 @@ def study_numbers(run: StudyRun, baffle_numbers: list[int], heights: list[float]
               for m in BOTTOM_METRICS}
     baffle = {m: {r: [_value(s.get("baffles", {}).get("1", {}), m) for s in grid[r]]
                   for r in ratios} for m in BAFFLE_METRICS}
+    stopped = {}
+    for r in ratios:
+        for h in heights:
+            case = run.find("parametric", 1, r, h)
+            early = StoppedRun.of(run.record(case)) if case is not None else None
+            if early is not None:
+                stopped[(r, h)] = early
     return StudyNumbers(list(baffle_numbers), table_II, table_III, list(heights), list(ratios),
-                        bottom, baffle, run.base.tank.height / run.base.fuel.fill_height)
+                        bottom, baffle, run.base.tank.height / run.base.fuel.fill_height,
+                        stopped)
 
 
 def _value(section: dict, metric: str) -> float:
