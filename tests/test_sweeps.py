@@ -147,6 +147,10 @@ def test_a_stopped_run_keeps_its_partial_summary(tmp_path, cases_dir):
     assert record["partial_summary"]["run"]["end_time_s"] == 0.02
     saved = json.loads((out / case.key / "record.json").read_text())
     assert saved["partial_summary"]["bottom_centre"]["max_displacement_m"] == 1e-3
+    from tankfsi.sweeps import results_table
+
+    table = results_table([case], out)
+    assert float(table["partial.bottom_centre.max_displacement_m"].iloc[0]) == 1e-3
     one = next(c for c in expand(spec, base) if c.overrides["baffles.count"] == 1)
     plain = execute_case("test-flaky", one.case_toml, str(out), one.key, one.overrides)
     assert plain["status"] == "failed" and "partial_summary" not in plain  # no summary written

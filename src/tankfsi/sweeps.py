@@ -335,6 +335,9 @@ def results_table(cases: list[SweepCase], cases_dir: Path):
                "wall_time_s": record["wall_time_s"], **flatten(case.overrides, "set")}
         metrics = flatten(record.get("summary", {}), "")
         row.update({f"summary.{k}" if k in row else k: v for k, v in metrics.items()})
+        partial = {k: v for k, v in record.get("partial_summary", {}).items()
+                   if k in ("bottom_centre", "baffles", "run")}  # up to the stop (D145)
+        row.update(flatten(partial, "partial"))
         rows.append(row)
     return pd.DataFrame(rows)
 
