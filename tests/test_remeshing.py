@@ -218,3 +218,19 @@ def test_remeshing_options_are_checked(tmp_path, sets, field):
         args += ["--set", s]
     result = CliRunner().invoke(app, args)
     assert result.exit_code != 0 and field in result.output
+
+
+def test_the_corner_bound_of_a_boundary_loop():
+    """D146: no quad mesh keeping the boundary nodes beats sin(theta) at a boundary corner of
+    interior angle theta < 90 degrees: a square allows 1; a spike of 30 degrees sin 30 = 0.5;
+    the bound does not depend on where the loop starts."""
+    from tankfsi.mesh.remesh import corner_bound
+
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    assert corner_bound(square, np.arange(4)) == 1.0
+    half = np.radians(15.0)  # a triangle-tipped domain: the tip's interior angle 30 degrees
+    spike = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0],
+                      [0.5, 1.0 + 0.5 / np.tan(half)], [0.0, 1.0]])
+    for start in range(5):
+        loop = np.roll(np.arange(5), start)
+        assert np.isclose(corner_bound(spike, loop), 0.5)

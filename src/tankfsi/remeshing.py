@@ -31,7 +31,7 @@ from .cells.measures import min_scaled_jacobian
 from .energy import fuel_kinetic_energy
 from .fuel import FuelState
 from .fuel.transfer import divergence_projector, project_l2
-from .mesh.remesh import RemeshError, remesh_fuel
+from .mesh.remesh import RemeshError, remesh_fuel_with
 from .model import Model, kept_inverse, replace_fuel_mesh
 
 logger = logging.getLogger("tankfsi.remeshing")
@@ -53,6 +53,7 @@ class RemeshEvent:
     volume_after: float
     nodes_before: int
     nodes_after: int
+    mesher: str = ""  # what made the new mesh: 'direct' (gmsh) or 'split' (D143, D146)
 
     def describe(self) -> str:
         what = "remeshed" if self.accepted else (
@@ -100,19 +101,19 @@ def remesh_model(model: Model, cause: str) -> tuple[RemeshEvent, np.ndarray | No
     energy_before, volume_before = fuel_kinetic_energy(model.fuel), ale.volume(st.points)
     log.smoothing_since = 0
     try:
-        mesh, kept = remesh_fuel(old_mesh, st.points)
+        mesh, kept, mesher = remesh_fuel_with(old_mesh, st.points, _last_mesher(log))
     except RemeshError as err:
         if cause == "inversion":  # the step cannot go on without a new mesh
             raise RemeshError(f"remeshing at t = {st.t:.6g} s ({cause}) failed: {err}") from None
         logger.warning("remeshing at t = %.6g s (%s) failed, the mesh is kept: %s", st.t, cause,
                        err)
-        mesh, kept = None, None
+        mesh, kept, mesher = None, None, ""
     quality = _quality(mesh) if mesh is not None else 0.0
     keep = mesh is not None and quality >= MIN_QUALITY and (cause != "quality"
                                                            or quality > quality_before)
     event = RemeshEvent(st.t, cause, keep, quality_before, quality, energy_before,
                         energy_before, volume_before, volume_before, len(old_mesh.points),
-                        len(mesh.points) if mesh is not None else 0)
+                        len(mesh.points) if mesh is not None else 0, mesher)
     if not keep:
         log.reference_quality = quality_before
         log.events.append(asdict(event))
@@ -128,6 +129,13 @@ def remesh_model(model: Model, cause: str) -> tuple[RemeshEvent, np.ndarray | No
     log.events.append(asdict(event))
     logger.info(event.describe())
     return event, to_new
+
+
+def _last_mesher(log) -> str:
+    """The mesher of the run's last kept mesh, tried first at the next remesh (D146): the
+    boundary that defeated gmsh's direct recombination at one remesh is there at the next."""
+    kept = [e.get("mesher") for e in log.events if e["accepted"] and e.get("mesher")]
+    return kept[-1] if kept else "direct"
 
 
 def _quality(mesh) -> float:
@@ -146,10 +154,12 @@ def transfer_state(model: Model, old_cells: np.ndarray, old: FuelState, kept: np
     mesh = fuel.mesh
     x = mesh.points
 
-    def moved(values):
-        return project_l2(old.points, old_cells, values, x, mesh.cells, kept, mesh.space)
-
-    fuel.state = FuelState(old.t, x.copy(), moved(old.v), moved(old.v_prev), moved(old.p))
+    d = old.v.shape[1]  # the three fields in one projection: one point location, one LU
+    fields = np.column_stack([old.v, old.v_prev, old.p])
+    moved = project_l2(old.points, old_cells, fields, x, mesh.cells, kept, mesh.space)
+    fuel.state = FuelState(old.t, x.copy(), np.ascontiguousarray(moved[:, :d]),
+                           np.ascontiguousarray(moved[:, d:2 * d]),
+                           np.ascontiguousarray(moved[:, 2 * d]))
     if model.case.numerics.remesh_transfer == "l2-projected":
         project = divergence_projector(fuel)
         v, v_prev = project(fuel.state.v, old.t), project(fuel.state.v_prev, t_prev)

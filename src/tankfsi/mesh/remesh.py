@@ -39,6 +39,14 @@ class RemeshError(RuntimeError):
 def remesh_fuel(mesh: FuelMesh, points: np.ndarray) -> tuple[FuelMesh, np.ndarray]:
     """The new mesh of the domain of `mesh` at node positions `points`, and for each of its
     nodes the node of `mesh` it is (-1 for a new interior node)."""
+    new, kept, _ = remesh_fuel_with(mesh, points)
+    return new, kept
+
+
+def remesh_fuel_with(mesh: FuelMesh, points: np.ndarray, first: str = "direct"
+                     ) -> tuple[FuelMesh, np.ndarray, str]:
+    """`remesh_fuel` trying the `first` of MESHERS before the other (D146), and the mesher
+    that made the new mesh."""
     if mesh.dim != 2:
         raise RemeshError("remeshing is written for the axisymmetric model only")
     x = np.asarray(points, dtype=float)
@@ -50,7 +58,8 @@ def remesh_fuel(mesh: FuelMesh, points: np.ndarray) -> tuple[FuelMesh, np.ndarra
     slits = [rep[mesh.facets[mesh.facet_tags == tag]] for tag in sorted(slit_tags)]
     size = _node_spacing(x, mesh.facets)
     boundary = np.unique(np.concatenate([loop] + [s.ravel() for s in slits]))
-    new_x, cells = _mesh_with_fallback(x, loop, slits, size)
+    new_x, cells, mesher = _mesh_with_fallback(x, loop, slits, size, corner_bound(x, loop),
+                                               first)
     kept = _match_nodes(new_x, x, boundary)
     old_to_new = np.full(len(x), -1, dtype=np.int64)
     old_to_new[kept[kept >= 0]] = np.flatnonzero(kept >= 0)
@@ -61,7 +70,7 @@ def remesh_fuel(mesh: FuelMesh, points: np.ndarray) -> tuple[FuelMesh, np.ndarra
         raise RemeshError("a boundary node was lost by the remeshing (mesh construction bug)")
     facets = _orient_facets(cells, facets)
     return FuelMesh(new_x, cells, facets, mesh.facet_tags.copy(), dict(mesh.tags),
-                    mesh.space), kept
+                    mesh.space), kept, mesher
 
 
 def _representatives(x: np.ndarray) -> np.ndarray:
@@ -96,14 +105,29 @@ def _node_spacing(x: np.ndarray, facets: np.ndarray) -> np.ndarray:
     return np.divide(total, count, out=np.zeros(len(x)), where=count > 0)
 
 
-def _mesh_with_fallback(x, loop, slits, size):
-    """gmsh's recombination can leave a triangle or make a poor quad: ATTEMPTS (2D
-    algorithms) are tried in turn until one gives a min scaled Jacobian of
-    GOOD_QUALITY; else the split coarse mesh (`subdivided`, D143) is tried too, and the best
-    all-quad mesh is kept."""
-    best, failure = None, None
+def corner_bound(x: np.ndarray, loop: np.ndarray) -> float:
+    """An upper bound of the min scaled Jacobian of any quad mesh that keeps the boundary
+    nodes of the closed loop (fuel on the left): at a boundary node whose interior angle
+    theta is below 90 degrees every cell corner there is at most theta, so no mesh beats
+    sin(theta) (D146); 1 where no corner is that sharp."""
+    back, ahead = x[np.roll(loop, 1)] - x[loop], x[np.roll(loop, -1)] - x[loop]
+    theta = np.mod(np.arctan2(ahead[:, 0] * back[:, 1] - ahead[:, 1] * back[:, 0],
+                              np.einsum("ij,ij->i", ahead, back)), 2 * np.pi)
+    sharp = theta < 0.5 * np.pi
+    return float(np.sin(theta[sharp]).min()) if sharp.any() else 1.0
 
-    def consider(attempt) -> float:
+
+def _mesh_with_fallback(x, loop, slits, size, bound: float = 1.0, first: str = "direct"):
+    """gmsh's recombination can leave a triangle or make a poor quad: ATTEMPTS (2D
+    algorithms) are tried in turn until one gives a min scaled Jacobian of GOOD_QUALITY, or
+    BOUND_SHARE of what the boundary's sharpest corner allows (`corner_bound`) where that is
+    less; else the split coarse mesh (`subdivided`, D143) is tried too, and the best all-quad
+    mesh is kept. `first` = 'split' tries the split meshes before gmsh's direct ones (D146).
+    Returns the nodes, the quads and the mesher that made them ('direct' or 'split')."""
+    best, failure = None, None
+    good = min(GOOD_QUALITY, BOUND_SHARE * bound)
+
+    def consider(mesher, attempt) -> float:
         nonlocal best, failure
         with gmsh_session():
             try:
@@ -113,25 +137,28 @@ def _mesh_with_fallback(x, loop, slits, size):
                 return 0.0
         quality = min_scaled_jacobian("quad", new_x, _counter_clockwise(new_x, cells))[0]
         if best is None or quality > best[0]:
-            best = (quality, new_x, cells)
+            best = (quality, new_x, cells, mesher)
         return quality
 
-    for algorithm in ATTEMPTS:
-        if consider(lambda: _all_quads(*_mesh_domain(x, loop, slits, size,
-                                                     algorithm))) >= GOOD_QUALITY:
-            return best[1], best[2]
-    for recombine in (True, False):
-        if consider(lambda: _split_mesh(x, loop, slits, recombine)) >= GOOD_QUALITY:
-            break
+    direct = [lambda a=a: _all_quads(*_mesh_domain(x, loop, slits, size, a)) for a in ATTEMPTS]
+    split = [lambda r=r: _split_mesh(x, loop, slits, r) for r in (True, False)]
+    order = [("split", split), ("direct", direct)] if first == "split" else \
+        [("direct", direct), ("split", split)]
+    for mesher, attempts in order:
+        for attempt in attempts:
+            if consider(mesher, attempt) >= good:
+                return best[1], best[2], best[3]
     if best is None:
         raise RemeshError(str(failure))
-    return best[1], best[2]
+    return best[1], best[2], best[3]
 
 
 # Frontal-Delaunay (6), Delaunay (5), MeshAdapt (1). (Point sizes x 0.9 and 1.1 were tried
 # too: no-ops, gmsh extends the sizes of the two-node boundary lines, not the points', D143.)
 ATTEMPTS = (6, 5, 1)
 GOOD_QUALITY = 0.5  # what gmsh makes of these domains most of the time (D142)
+BOUND_SHARE = 0.99  # of the boundary's own limit: no other attempt can do better (D146)
+MESHERS = ("direct", "split")  # gmsh on the kept boundary nodes; the split coarse mesh (D143)
 TRIANGLE_SIZE = 1.3  # three quads of area h^2 from a triangle of edge 1.32 x 2h (D143)
 
 
