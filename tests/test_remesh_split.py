@@ -126,3 +126,28 @@ def test_the_fallback_alone_remeshes_the_paper_domains(name, monkeypatch):
     new, _ = remesh.remesh_fuel(mesh, test_remesh.moved_points(mesh))
     quality = min_scaled_jacobian("quad", new.points, np.ascontiguousarray(new.cells))[0]
     assert quality > 0.3 and 0.8 < len(new.points) / len(mesh.points) < 1.5
+
+
+def test_the_last_mesher_goes_first(monkeypatch):
+    """D146: with first = 'split' the split mesh is tried before gmsh's direct meshes and,
+    reaching the quality asked for, is the only attempt; the run's memory of the mesher is
+    the last accepted remesh's (default 'direct')."""
+    from tankfsi.remeshing import _last_mesher
+    from tankfsi.model import RemeshLog
+
+    case = load_case("cases/paper/no_baffle.toml", ["numerics.element_size=0.02"])
+    mesh = tank_meshes(case)[0]
+    calls = []
+    real_split, real_direct = remesh._split_mesh, remesh._all_quads
+    monkeypatch.setattr(remesh, "_split_mesh",
+                        lambda *a: calls.append("split") or real_split(*a))
+    monkeypatch.setattr(remesh, "_all_quads",  # the direct meshes' last stage
+                        lambda *a: calls.append("direct") or real_direct(*a))
+    monkeypatch.setattr(remesh, "GOOD_QUALITY", 0.2)
+    new, _, mesher = remesh.remesh_fuel_with(mesh, test_remesh.moved_points(mesh), "split")
+    assert mesher == "split" and calls[0] == "split" and "direct" not in calls
+    log = RemeshLog()
+    assert _last_mesher(log) == "direct"
+    log.events = [{"accepted": True, "mesher": "split"}, {"accepted": False, "mesher": ""},
+                  {"accepted": True}]  # a checkpoint written before D146 has no mesher
+    assert _last_mesher(log) == "split"
