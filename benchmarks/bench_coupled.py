@@ -15,7 +15,9 @@ Each measurement is a fresh subprocess of this interpreter with PYTHONPATH = the
   of the block Jacobian (`coupling.linear.coupled_factorization`) and their solves;
 - the fuel velocity update (`fuel.correct`);
 - the rest of the loop (time step, records), and the Newton iterations and factorizations per
-  step (history.csv's `newton_iterations`, the scheme's count).
+  step (history.csv's `newton_iterations`, the scheme's count), the factorizations by cause
+  (`SemiImplicit.refresh_log`: no LU yet, at the start of a step or in it, by which rule) and
+  the process's CPU time (less sensitive to the other jobs on the machine than the wall time).
 
 --steps N ends the run at N * numerics.max_dt (the paper cases take max_dt steps). --baseline
 REF is a git ref extracted with `git archive` into a temporary folder (e.g. HEAD~1), or PATH a
@@ -47,7 +49,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 PHASES = r"""
 import json, sys, time
-from collections import defaultdict
+from collections import Counter, defaultdict
 from pathlib import Path
 import tankfsi.analyses.run as runmod
 import tankfsi.coupling.schemes as schemes
@@ -98,9 +100,12 @@ total = time.perf_counter() - t0
 steps = summary["run"]["steps"]
 for key in ("factorizations", "linear solves"):  # the initial state's solve is not a step's
     clock[key] = clock.get(key, 0.0)
-print(json.dumps({"total": total, "steps": steps,
+log = getattr(models[0].scheme, "refresh_log", None)  # (step, iteration, cause) per refresh
+causes = None if log is None else dict(Counter(cause for _, _, cause in log))
+print(json.dumps({"total": total, "steps": steps, "cpu": time.process_time(),
                   "iterations": summary["run"]["coupling_iterations"], "clock": dict(clock), "count": dict(count),
-                  "scheme_factorizations": getattr(models[0].scheme, "factorizations", None)}))
+                  "scheme_factorizations": getattr(models[0].scheme, "factorizations", None),
+                  "causes": causes}))
 """
 
 
@@ -190,6 +195,12 @@ def report(checkouts: list[Checkout], scratch: Path) -> None:
               f"in-process (median; setup {setup:.2f} s), {its:.2f} Newton iterations per step, "
               f"{facts} factorizations of the block Jacobian, "
               f"{r['count'].get('linear solves', 0) / r['steps']:.2f} block solves per step")
+        if r.get("causes"):
+            print("  factorizations by cause: " + ", ".join(
+                f"{k} {v}" for k, v in sorted(r["causes"].items(), key=lambda kv: -kv[1])))
+        cpu = statistics.median(x["cpu"] for x in c.rounds if "cpu" in x) if "cpu" in r else None
+        if cpu is not None:
+            print(f"  process CPU time (median): {cpu:.2f} s")
         if c.cli_times:
             print(f"  tankfsi run (subprocess, warm): median {statistics.median(c.cli_times):.2f} s, "
                   f"min {min(c.cli_times):.2f} s")

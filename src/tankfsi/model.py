@@ -78,10 +78,10 @@ def build_model(case: Case) -> Model:
     partner = StructurePartner(built.structure, built.integrator,
                                lambda t: fuel_mesh.space.body_force(case.load, t))
     n, space = case.numerics, fuel_mesh.space
-    refresh, cost = REFRESH_RULES[space.name]
+    refresh, cost, depth = REFRESH_RULES[space.name]
     options = CouplingOptions(1.0 / case.fuel.bulk_modulus if case.fuel.compressible else 0.0,
                               n.newton_tolerance, n.newton_max_iterations,
-                              refresh=refresh, factorization_cost=cost,
+                              refresh=refresh, factorization_cost=cost, acceleration=depth,
                               linear_solver=space.solver_choice("coupled", n.coupled_solver),
                               pressure_method=space.solver_choice("pressure", n.pressure_solver),
                               ordering=space.solver_choice("ordering", n.lu_ordering))
@@ -109,6 +109,8 @@ def replace_fuel_mesh(model: Model, mesh: FuelMesh, kept: np.ndarray) -> None:
     old = model.scheme
     scheme = type(old)(fuel, model.partner, interface, old.options)
     scheme.factorizations = getattr(old, "factorizations", 0)
+    if hasattr(old, "refresh_log"):  # the semi-implicit scheme's record goes on
+        scheme.refresh_log, scheme._steps = old.refresh_log, old._steps
     to_new = kept_inverse(kept, len(model.fuel_mesh.points))
     shell_mesh = dataclasses.replace(model.shell_mesh,
                                      fuel_nodes=to_new[model.shell_mesh.fuel_nodes])

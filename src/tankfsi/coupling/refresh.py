@@ -20,13 +20,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-# the rule and a factorization's cost in iterations, by model: the axisymmetric block LU
-# costs ~13 iterations (D89) and keeps the rules of D89 (the cost rule measured slower there on
-# a quiet machine, D172); the 3D one ~66 in the minimum-degree order (D138: 4.9 s against 74
-# ms for a residual and a block solve, load ~10) and ~25-30 in METIS's nested-dissection order
-# (D183: 0.69-0.93 s against 25-35 ms, paper resolution, no-baffle tank, 2-core Xeon VM at
-# load 3.4)
-REFRESH_RULES = {"axisymmetric": ("d89", 13.0), "3d": ("cost", 30.0)}
+# the rule, a factorization's cost in iterations and the Anderson depth of the modified Newton
+# (`coupling.schemes.Anderson`), by model. Axisymmetric (D187, D188): the fuel mesh moves with
+# the flow (ALE step S1), so the pressure block H of the Jacobian drifts by ~0.4% a step in a
+# baffle's jet and a one-step-old LU needs 8 iterations where a fresh one needs 3-4; D89's
+# rules then refactored 493 times in the 604 steps of the one-baffle paper case. With Anderson
+# mixing an LU of any age needs ~8 iterations, and the cost rule at 20 iterations per
+# factorization refactors 80 times (one-baffle case: the coupled solve 0.58 of D89's CPU time,
+# the no-baffle case 1.05-1.1). 3D: ~66 iterations in the minimum-degree order (D138: 4.9 s
+# against 74 ms for a residual and a block solve, load ~10) and ~25-30 in METIS's nested-
+# dissection order (D183: 0.69-0.93 s against 25-35 ms, paper resolution, no-baffle tank,
+# 2-core Xeon VM at load 3.4); no Anderson mixing there (not measured in 3D)
+REFRESH_RULES = {"axisymmetric": ("cost", 20.0, 3), "3d": ("cost", 30.0, 0)}
 
 
 @dataclass

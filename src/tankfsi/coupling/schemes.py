@@ -80,6 +80,7 @@ class CouplingOptions:
     linear_solver: str = "block-lu"  # `coupling.linear.COUPLED_SOLVERS` (D92)
     pressure_method: str = "lu-cg"  # `fuel.pressure.PRECONDITIONERS`, for the Schur path
     ordering: str = "mmd"  # `sparse_lu.ORDERINGS`: fill-reducing ordering of the LUs (D183)
+    acceleration: int = 0  # Anderson depth of the modified Newton (0: plain)
 
 
 class _Scheme:
@@ -95,6 +96,48 @@ class _Scheme:
         BT = self.interface.coupling_operator(self.fuel.wall_normal_matrix(pred))
         zero = np.zeros_like(pred.mesh.points)
         return BT, self.fuel.pressure_rhs(pred, zero)
+
+
+class Anderson:
+    """Anderson mixing of the modified Newton in residual space (D187): before the step
+    z <- z - J_0^-1 R(z) with the kept LU J_0, the iterate and its residual are replaced by
+    z - sum_j g_j (z - z_j), R - sum_j g_j (R - R_j) over the last `depth` iterates, with the
+    g_j that minimise the weighted residual |W (R - sum_j g_j (R - R_j))| (the test's scaling),
+    i.e. a GMRES-like correction of the kept LU's error, exact for a linear residual. The
+    combination's residual is only used for the step; the next iterate's residual is evaluated
+    as before, so the convergence test and the solution are those of the Newton. The weighted
+    residuals' Gram matrix is kept, so that a mix costs ~3 depth vector operations and a
+    depth x depth solve (numpy's least squares on the differences cost ~0.5 ms on the paper
+    meshes, about a block solve), regularised by 1e-10 of its trace."""
+
+    def __init__(self, depth: int, weight: np.ndarray, size: int):
+        self.depth, self.weight = depth, weight
+        self.Z, self.R, self.W = (np.empty((depth, size)) for _ in range(3))
+        self.gram = np.empty((depth, depth))
+        self.stored = 0
+
+    def mix(self, z: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if not self.depth:
+            return z, r
+        m, rw = self.stored, r * self.weight
+        dots, square = self.W[:m] @ rw, rw @ rw
+        mixed_z, mixed_r = z, r
+        if m:
+            G = square - dots[:, None] - dots[None, :] + self.gram[:m, :m]
+            G[np.diag_indices(m)] += 1e-10 * np.trace(G) + 1e-300  # nearly parallel differences
+            g = np.linalg.solve(G, square - dots)
+            keep = 1.0 - g.sum()
+            mixed_z, mixed_r = keep * z + g @ self.Z[:m], keep * r + g @ self.R[:m]
+        if m == self.depth:  # drop the oldest: shift the buffers by one
+            for a in (self.Z, self.R, self.W):
+                a[:-1] = a[1:]
+            self.gram[:-1, :-1] = self.gram[1:, 1:]
+            dots, m = dots[1:], m - 1
+        self.Z[m], self.R[m], self.W[m] = z, r, rw
+        self.gram[m, :m] = self.gram[:m, m] = dots
+        self.gram[m, m] = square
+        self.stored = m + 1
+        return mixed_z, mixed_r
 
 
 def consistent_initial_state(fuel: FuelSolver, partner, interface: WettedInterface,
@@ -168,6 +211,9 @@ class SemiImplicit(_Scheme):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self.factorizations = 0
+        # (step, iteration, cause) of every factorization: `benchmarks/bench_coupled.py --causes`
+        self.refresh_log: list[tuple[int, int, str]] = []
+        self._steps = 0  # steps solved by this scheme
         self.reset()
 
     def reset(self) -> None:
@@ -210,12 +256,21 @@ class SemiImplicit(_Scheme):
         rule = self._rule  # D138, else the rules of D89
         if rule is None:
             start_refresh = self._last_stale >= opt.refresh_after or self._every_step > 0
+            start_cause = "start: LUs exhausted lately" if self._every_step > 0 else \
+                "start: last step's limit"
             self._every_step = max(self._every_step - 1, 0)
         else:
             start_refresh = rule.at_start()
+            start_cause = "start: cost"
         stale = opt.refresh_after if start_refresh and rule is None else 0
+        if self._lu is None:
+            start_cause = "no LU"
         self._lu_age += 1
+        self._steps += 1
         last, fresh = math.inf, False
+        nf = len(free)
+        weight = np.concatenate([np.full(nf, 1.0 / ref_f), np.full(len(x), 1.0 / ref_s)])
+        mixer = Anderson(opt.acceleration, weight, len(weight))
         for it in range(1, opt.max_iterations + 1):
             error = max(np.linalg.norm(R_f) / ref_f, np.linalg.norm(R_s) / ref_s)
             if not np.isfinite(error):
@@ -236,6 +291,8 @@ class SemiImplicit(_Scheme):
             else:
                 refresh = self._lu is None or stale >= opt.refresh_after or slow
             if refresh:
+                self.refresh_log.append((self._steps, it, start_cause if it == 1 else
+                                         self._in_step_cause(stale)))
                 if self._lu is not None and it > 1 and self._lu_age <= 2:
                     # an LU from the last step is exhausted in this one: the Jacobian changes
                     # faster than an LU pays; refresh at the start of the next steps
@@ -245,13 +302,23 @@ class SemiImplicit(_Scheme):
                 self._lu_age, stale, fresh = 1, 0, True
                 if rule is not None:
                     rule.refreshed()
-            delta = self._lu.solve(-np.concatenate([R_f, R_s]))
-            p[free] += delta[: len(free)]
-            x = x + delta[len(free):]
+            z, r = mixer.mix(np.concatenate([p[free], x]), np.concatenate([R_f, R_s]))
+            z = z + self._lu.solve(-r)
+            p[free] = z[:nf]
+            x = z[nf:]
             stale, last = stale + 1, error
             R_f, R_s = residuals(p, x)
         raise CouplingDiverged(f"the coupled pressure-structure Newton did not converge in "
                                f"{opt.max_iterations} iterations (residual {error:.3g})")
+
+    def _in_step_cause(self, stale: int) -> str:
+        """Why the LU is refactored after `stale` iterations with it in this step."""
+        if self._lu is None:
+            return "no LU"
+        if self._rule is not None:
+            return "in step: cost"
+        return "in step: iteration limit" if stale >= self.options.refresh_after else \
+            "in step: slow contraction"
 
     def _pressure_mass(self, pred: Prediction) -> np.ndarray:
         """Weakly compressible fuel: continuity div v^{n+1} = -(p^{n+1/2} - p^{n-1/2})/(kappa dt)
