@@ -111,16 +111,17 @@ class Anderson:
     meshes, about a block solve), regularised by 1e-10 of its trace."""
 
     def __init__(self, depth: int, weight: np.ndarray, size: int):
-        self.depth, self.weight = depth, weight
-        self.Z, self.R, self.W = (np.empty((depth, size)) for _ in range(3))
-        self.gram = np.empty((depth, depth))
-        self.stored = 0
+        self.depth, self.square_weight = depth, weight**2
+        self.Z, self.R = np.empty((depth, size)), np.empty((depth, size))
+        self.gram = np.empty((depth, depth))  # W R_i . W R_j of the stored slots
+        self.stored = 0  # iterates seen; slot of iterate k: k % depth
 
     def mix(self, z: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if not self.depth:
             return z, r
-        m, rw = self.stored, r * self.weight
-        dots, square = self.W[:m] @ rw, rw @ rw
+        m = min(self.stored, self.depth)
+        weighted = self.square_weight * r
+        dots, square = self.R[:m] @ weighted, float(r @ weighted)
         mixed_z, mixed_r = z, r
         if m:
             G = square - dots[:, None] - dots[None, :] + self.gram[:m, :m]
@@ -128,15 +129,11 @@ class Anderson:
             g = np.linalg.solve(G, square - dots)
             keep = 1.0 - g.sum()
             mixed_z, mixed_r = keep * z + g @ self.Z[:m], keep * r + g @ self.R[:m]
-        if m == self.depth:  # drop the oldest: shift the buffers by one
-            for a in (self.Z, self.R, self.W):
-                a[:-1] = a[1:]
-            self.gram[:-1, :-1] = self.gram[1:, 1:]
-            dots, m = dots[1:], m - 1
-        self.Z[m], self.R[m], self.W[m] = z, r, rw
-        self.gram[m, :m] = self.gram[:m, m] = dots
-        self.gram[m, m] = square
-        self.stored = m + 1
+        slot = self.stored % self.depth  # the oldest when the buffers are full
+        self.Z[slot], self.R[slot] = z, r
+        self.gram[slot, :m] = self.gram[:m, slot] = dots
+        self.gram[slot, slot] = square
+        self.stored += 1
         return mixed_z, mixed_r
 
 
