@@ -267,7 +267,8 @@ def estimated_cost(case_toml: str) -> float:
     """Relative cost of a run (D83, D173): fuel quads x time steps x (1 + baffles)^0.7, the
     steps end_time / dt with dt the fixed step or max_dt (the bound of the other rules), the
     quads counted from the graded mesh axes without meshing; the baffle factor is the measured
-    cost of a baffle's shell (its hole edge refreshes the coupled LU about every step)."""
+    cost of a baffle's shell (fitted when D89's rules refreshed the coupled LU about every step
+    of a baffled run; with D188 the baffled runs cost less, the order is kept)."""
     from .mesh.grading import fuel_axes
 
     case = case_from_dict(tomllib.loads(case_toml))

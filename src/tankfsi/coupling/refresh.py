@@ -1,4 +1,5 @@
-"""When the semi-implicit Newton refactorizes its block Jacobian: a cost-aware rule (D138).
+"""When the semi-implicit Newton refactorizes its block Jacobian: a cost-aware rule (D138; the
+default of both models, in the axisymmetric one with Anderson mixing: D187, D188).
 
 The LU of the block Jacobian is kept across steps (`coupling.schemes.SemiImplicit`); an old LU
 costs iterations (the modified Newton contracts linearly, more slowly as the Jacobian drifts

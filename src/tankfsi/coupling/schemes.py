@@ -15,12 +15,13 @@ and the structure's u^{n+1}; the fuel velocity update follows (Eq. (31)).
       R_s = (r(x) + r^n)/2 - (B T)^T p = 0                    (Eq. (17) at t^{n+1/2})
 
   solved by Newton on (p, x); the LU of the block Jacobian (`coupling.linear`, D86) is kept
-  across steps and refreshed when convergence slows (the Jacobian changes only with the mesh
-  and the shell tangent), at the start of a step when the last one exhausted it (D89; in 3D,
-  where a factorization costs ~30 iterations, by the cost-aware rule of `coupling.refresh`,
-  D138, D183); the predictor is the last step's mean acceleration (D135), and the Newton
-  stops at the residual's round-off floor (D136); the residuals between refreshes assemble
-  the shell forces without the tangent (D87).
+  across steps (the Jacobian changes with the mesh, dt and the shell tangent) and refactored
+  by the cost-aware rule of `coupling.refresh` (D138, D183, D188; `refresh = 'd89'`: when
+  convergence slows or at the start of a step after one that exhausted it, D89); between
+  refreshes the modified Newton is Anderson-mixed (`Anderson`, D187; axisymmetric model);
+  the predictor is the last step's mean acceleration (D135), and the Newton stops at the
+  residual's round-off floor (D136); the residuals between refreshes assemble the shell
+  forces without the tangent (D87).
   The structure equation is taken at mid-step, the mean of Eq. (17) at t^n and t^{n+1}
   (decision D41): the fuel pressure p^{n+1/2} balances the mean wall acceleration
   (v^{n+1} - v^n)/dt of Eq. (28b), so loading the t^{n+1} equation with it would give the
