@@ -21,6 +21,10 @@ resolved viscous dissipation int 2 mu eps:eps dV (tankfsi.energy), and
 
     python benchmarks/baffle_damping.py fuel-only --amp 2.5e-3 [--meshes 0.02,0.01,0.005]
         [--motion static|ale|both] [--grading 0.25] [--steps-per-period 200]
+        [--smoothing courant|every_step] [--event ale_step|remap] [--courant-limit C]
+
+(--event remap: a smoothing event done as a remap, D166; --courant-limit: D36/D167; `record`
+and `prescribed` take --event and --courant-limit too.)
 
 The last printed line is one JSON object: D (finest mesh, static), D_by_mesh, D_no_baffle,
 and the ALE values beside them.
@@ -57,7 +61,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from tankfsi.ale import ALEMotion
+from tankfsi.ale import motion_for_case
 from tankfsi.case import Case
 from tankfsi.energy import fuel_dissipation_rate, fuel_kinetic_energy
 from tankfsi.fuel import (FuelSolver, MeshUpdate, StaticMesh, plate_mode_bottom, tank_conditions,
@@ -114,26 +118,31 @@ class InteriorOscillation:
 
 def fuel_only_solver(element_size: float, grading: float, baffle: bool, motion: str,
                      amplitude: float, frequency: float = FREQUENCY, wall_slip: bool = False,
-                     smoothing: str = "courant"):
+                     smoothing: str = "courant", numerics: dict | None = None,
+                     remap_transfer: str = "l2"):
     """The fuel solver of benchmark 1: rigid tank walls, the plate-shaped bottom motion.
     motion: 'static' (transpiration), 'ale' (Section 3.2, the mesh follows the bottom and the
     free surface), 'interior' (transpiration with the interior mesh oscillating, 1 mm), 'rest'
-    (walls and fuel at rest, the interior mesh oscillating: the fuel must stay at rest)."""
-    case = Case.model_validate({"numerics": {"smoothing": smoothing}})
+    (walls and fuel at rest, the interior mesh oscillating: the fuel must stay at rest).
+    numerics: further case keys of the ALE motion (smoothing_event, smoothing_courant_limit,
+    D36, D166); remap_transfer: the solver's transfer of a remapped event (D166)."""
+    case = Case.model_validate({"numerics": {"smoothing": smoothing} | (numerics or {})})
     mesh = fuel_mesh(geometry(baffle), element_size, grading)
     omega = 2 * math.pi * frequency
     centre = (lambda t: 0.0) if motion == "rest" else (
         lambda t: amplitude * omega * math.sin(omega * t))
     wall = plate_mode_bottom(mesh, centre)
     if motion == "ale":
-        mesh_motion = ALEMotion(mesh, case.numerics, wall_slip=wall_slip)
+        mesh_motion = motion_for_case(case, mesh, wall_slip)
     elif motion in ("interior", "rest"):
         mesh_motion = InteriorOscillation(mesh.points, 1e-3, omega)
     else:
         mesh_motion = StaticMesh()
     zero = np.zeros(2)
-    return FuelSolver(mesh, case.fuel, tank_conditions(mesh, wall_slip), wall,
-                      uniform_body_force(lambda t: zero), mesh_motion, contact_line="slip")
+    solver = FuelSolver(mesh, case.fuel, tank_conditions(mesh, wall_slip), wall,
+                        uniform_body_force(lambda t: zero), mesh_motion, contact_line="slip")
+    solver.remap_transfer = remap_transfer
+    return solver
 
 
 def wall_power_nodes(solver: FuelSolver, pred, p: np.ndarray) -> np.ndarray:
@@ -167,7 +176,7 @@ def run_energy(solver: FuelSolver, dt: float, steps: int):
 
 
 BUDGET_TERMS = ("convection", "pressure", "viscous", "balancing_Q", "balancing_R",
-                "balancing_S", "body_force", "wall_nodes", "mesh")
+                "balancing_S", "body_force", "wall_nodes", "mesh", "remap")
 
 
 def budget_step(solver: FuelSolver, dt: float) -> tuple[float, dict[str, float]]:
@@ -178,7 +187,9 @@ def budget_step(solver: FuelSolver, dt: float) -> tuple[float, dict[str, float]]
     per node (W) and every term's energy (J) for the step; their sum is the step's change of K
     (plus the body force's work, b_V, when there is one). The
     terms are summed over the unconstrained nodes; on the constrained (wall, axis, contact)
-    nodes the velocity is imposed, and their whole change of K is one term, 'wall_nodes'."""
+    nodes the velocity is imposed, and their whole change of K is one term, 'wall_nodes'.
+    A smoothing event done as a remap (D166) adds 'remap', the change of K by the transfer
+    of the state from the (S1) mesh the step ran on to the smoothed one."""
     from tankfsi.fuel.elements import cell_geometry
     from tankfsi.fuel.operators import F_lumped, momentum_terms
 
@@ -195,7 +206,8 @@ def budget_step(solver: FuelSolver, dt: float) -> tuple[float, dict[str, float]]
              "balancing_Q": -0.5 * dt * m.Q_v, "balancing_R": -0.5 * dt * m.R_p,
              "balancing_S": 0.5 * dt * m.S, "body_force": m.b_V}
     solver.correct(pred, p)
-    v_new = solver.state.v
+    remap = solver.last_remap
+    v_new = solver.state.v if remap is None else remap.v
     vbar = 0.5 * (v_n + v_new)
     rho, F = solver.fuel.density, pred.F
     c = solver.constraints
@@ -205,6 +217,8 @@ def budget_step(solver: FuelSolver, dt: float) -> tuple[float, dict[str, float]]
     out = {k: rho * dt * float((vbar[free] * f[free]).sum()) for k, f in parts.items()}
     out["wall_nodes"] = rho * float((F[fixed, None] * vbar[fixed] * (v_new - v_n)[fixed]).sum())
     out["mesh"] = 0.5 * rho * float(((F - F_old) * (v_n**2).sum(axis=1)).sum())
+    out["remap"] = 0.0 if remap is None else (
+        fuel_kinetic_energy(solver) - 0.5 * rho * float((F * (v_new**2).sum(axis=1)).sum()))
     return power, out
 
 
@@ -241,9 +255,11 @@ def damping_measure(t, work, kin, visc, period: float, first: int = 2, last: int
 
 def fuel_only(element_size: float, grading: float, baffle: bool, motion: str,
               amplitude: float, steps_per_period: int = 200, periods: int = 4,
-              frequency: float = FREQUENCY, smoothing: str = "courant") -> FuelOnlyResult:
+              frequency: float = FREQUENCY, smoothing: str = "courant",
+              numerics: dict | None = None, remap_transfer: str = "l2") -> FuelOnlyResult:
     solver = fuel_only_solver(element_size, grading, baffle, motion, amplitude, frequency,
-                              smoothing=smoothing)
+                              smoothing=smoothing, numerics=numerics,
+                              remap_transfer=remap_transfer)
     period = 1.0 / frequency
     dt = period / steps_per_period
     start = time.perf_counter()
@@ -566,6 +582,8 @@ def _coupled_case(args):
     numerics = {"element_size": args.h} if args.h else {}
     if getattr(args, "surface_cell", None) is not None:  # D163's top-row height, m
         numerics["surface_cell_min"] = args.surface_cell
+    if getattr(args, "event", None) is not None:  # D36, D166
+        numerics |= ale_numerics(args)
     return case.model_copy(update={
         "baffles": case.baffles.model_copy(update={"thickness": args.thickness}),
         "numerics": case.numerics.model_copy(update=numerics)})
@@ -576,7 +594,7 @@ def cmd_record(args) -> dict:
     rec = record_coupled(case, args.end_time, args.progress)
     peak_work = float(rec["work"].max())
     out = {"case": args.case, "h": case.numerics.element_size, "thickness": args.thickness,
-           "surface_cell_min": case.numerics.surface_cell_min,
+           "surface_cell_min": case.numerics.surface_cell_min, "ale": ale_numerics(args),
            "end_time": float(rec["t"][-1]), "stopped": rec["stopped"], "steps": rec["steps"],
            "coupled_loss": float(rec["loss"][-1]),
            "fuel_work": float(rec["fuel_work"][-1]),
@@ -607,12 +625,15 @@ def cmd_prescribed(args) -> dict:
         case = case.model_copy(update={"load": case.load.model_copy(
             update={"acceleration": 0.0})})
     out = {"record": record["meta"], "scale": args.scale, "dt": args.dt,
-           "body_force": not args.no_body_force,
+           "body_force": not args.no_body_force, "ale": ale_numerics(args),
+           "smoothing": args.smoothing,
            "end_time": args.end_time,
            "machine": machine(), "runs": []}
     for h in (float(x) for x in args.meshes.split(",")):
-        case_h = case.model_copy(update={"numerics": case.numerics.model_copy(
-            update={"element_size": h, "edge_grading": args.grading})})
+        update = {"element_size": h, "edge_grading": args.grading} | ale_numerics(args)
+        if args.smoothing:
+            update["smoothing"] = args.smoothing
+        case_h = case.model_copy(update={"numerics": case.numerics.model_copy(update=update)})
         for baffle in args.baffle.split(","):
             parts = ["bottom"] + ([] if args.rigid_wall else ["wall"]) + (
                 ["baffle1_lower", "baffle1_upper"] if baffle == "moving" else [])
@@ -659,6 +680,18 @@ def machine() -> str:
     return f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, load {load:.1f}"
 
 
+def ale_numerics(args) -> dict:
+    """The case keys of the ALE smoothing events from the command line (D36, D166)."""
+    return {"smoothing_event": args.event, "smoothing_courant_limit": args.courant_limit}
+
+
+def add_ale_options(parser) -> None:
+    parser.add_argument("--event", choices=["ale_step", "remap"], default="ale_step",
+                        help="smoothing event as one ALE step (paper) or a remap (D166)")
+    parser.add_argument("--courant-limit", type=float, default=None,
+                        help="largest node move of one smoothing event, cells (D36)")
+
+
 def cmd_fuel_only(args) -> dict:
     meshes = [float(h) for h in args.meshes.split(",")]
     motions = ["static", "ale"] if args.motion == "both" else [args.motion]
@@ -666,7 +699,9 @@ def cmd_fuel_only(args) -> dict:
     for motion in motions:
         for baffle in (True, False):
             for h in (meshes if baffle else meshes[-1:]):
-                r = fuel_only(h, args.grading, baffle, motion, args.amp, args.steps_per_period)
+                r = fuel_only(h, args.grading, baffle, motion, args.amp, args.steps_per_period,
+                              smoothing=args.smoothing, numerics=ale_numerics(args),
+                              remap_transfer=args.remap_transfer)
                 rows.append(r)
                 print(f"{motion:6s} baffle={int(baffle)} h={h:.4f} cells={r.cells:6d} "
                       f"dt={r.dt:.2e} D={r.D:.5f} E/period={r.energy_per_period:.4e} J "
@@ -675,7 +710,9 @@ def cmd_fuel_only(args) -> dict:
                       flush=True)
     first = motions[0]
     out = {"amp": args.amp, "frequency": FREQUENCY, "grading": args.grading,
-           "steps_per_period": args.steps_per_period, "motion": first, "machine": machine()}
+           "steps_per_period": args.steps_per_period, "motion": first, "machine": machine(),
+           "smoothing": args.smoothing, "ale": ale_numerics(args),
+           "remap_transfer": args.remap_transfer}
     for motion in motions:
         key = "" if motion == first else f"_{motion}"
         with_b = [r for r in rows if r.motion == motion and r.baffle]
@@ -696,6 +733,11 @@ def main(argv=None) -> None:
     fo.add_argument("--motion", choices=["static", "ale", "both", "interior", "rest"],
                     default="static")
     fo.add_argument("--steps-per-period", type=int, default=200)
+    fo.add_argument("--smoothing", choices=["courant", "every_step", "never"],
+                    default="courant", help="ALE smoothing trigger (numerics.smoothing)")
+    fo.add_argument("--remap-transfer", choices=["l2", "nodal"], default="l2",
+                    help="transfer of a remapped smoothing event (D166)")
+    add_ale_options(fo)
     st = sub.add_parser("stokes", help="no baffle, moving bottom: D vs the Stokes-layer estimate")
     st.add_argument("--amp", type=float, default=2.5e-3)
     st.add_argument("--h", type=float, default=0.01)
@@ -718,6 +760,7 @@ def main(argv=None) -> None:
                          "surface_cell_min, D163; default: the case's; 0: as graded)")
     rc.add_argument("-o", "--output", default=None, help="record file (.npz)")
     rc.add_argument("--progress", type=int, default=0, help="print the time every N steps")
+    add_ale_options(rc)
     pr = sub.add_parser("prescribed", help="benchmark 2: the fuel alone driven by a record")
     pr.add_argument("record", help="record file of the `record` command (.npz)")
     pr.add_argument("--case", default="cases/paper/one_baffle.toml")
@@ -733,6 +776,9 @@ def main(argv=None) -> None:
                     help="no frame acceleration on the fuel (the independent code's set-up)")
     pr.add_argument("--static", action="store_true",
                     help="static mesh: the wall motion as a transpiration velocity")
+    pr.add_argument("--smoothing", choices=["courant", "every_step", "never"], default=None,
+                    help="ALE smoothing trigger (default: the case's)")
+    add_ale_options(pr)
     args = ap.parse_args(argv)
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     print(f"# {' '.join(sys.argv)}; {machine()}", flush=True)

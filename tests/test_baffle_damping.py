@@ -68,3 +68,39 @@ def test_coupled_loss_is_the_fuels_response_to_the_wall_motion():
     coupled, alone = r["coupled_loss"][-1][1], r["fuel_alone_loss"][-1][1]
     assert coupled > 0.02 * r["peak_work"]
     assert abs(alone / coupled - 1) < 0.01
+
+
+def _event_budget(event: str, steps: int = 150):
+    """Benchmark 1, ALE, h = 0.02 m: the wall work and the streamline term's energy summed over
+    the smoothing-event steps, the number of events and the fuel volume's relative drift."""
+    s = bd.fuel_only_solver(0.02, 0.25, True, "ale", 2.5e-3,
+                            numerics={"smoothing_event": event})
+    dt, work, q_events, remap = 1 / 42.0 / 200, 0.0, 0.0, 0.0
+    for _ in range(steps):
+        before = s.motion.smoothing_events
+        power, parts = bd.budget_step(s, dt)
+        work += dt * float(power.sum())
+        if s.motion.smoothing_events > before:
+            q_events += parts["balancing_Q"]
+        remap += parts["remap"]
+    drift = s.motion.volume(s.state.points) / s.motion.initial_volume - 1
+    return work, q_events, remap, s.motion.smoothing_events, drift
+
+
+def test_smoothing_event_as_remap_keeps_the_jump_out_of_the_streamline_term():
+    """D166: a smoothing event done as one ALE step puts the whole mesh jump into the
+    convective velocity s = v* - v_hat of Eq. (13), and its streamline term (dt/2) Q v* takes
+    energy out at the event steps only (D152); done as a remap (the step on the (S1) mesh,
+    then the L2 transfer to the smoothed mesh) that term is zero at the events (s = 0 on the
+    free nodes), the transfer's own change of K is a small loss, and the volume correction
+    (Eq. (36)) still holds. Measured, 150 steps (0.75 period), h = 0.02 m, wall work ~3.1 J
+    (mostly the column's reversible kinetic energy): paper's event, 6 events, streamline term
+    at the events -0.0486 J (1.6% of the work); remap, 7 events, -7e-16 J, transfer -0.0305 J
+    (1.0%). The first assert shows the test fails without the remap."""
+    work, q, remap, events, drift = _event_budget("ale_step")
+    assert events >= 3 and q < -0.01 * work  # the mechanism is there without the fix
+    work, q, remap, events, drift = _event_budget("remap")
+    assert events >= 3
+    assert abs(q) < 1e-9 * work
+    assert -0.02 * work < remap < 0.0  # the transfer takes a little energy, never gives
+    assert abs(drift) < 1e-10

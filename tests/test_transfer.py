@@ -54,3 +54,22 @@ def test_projection_removes_the_divergence():
     assert after < 0.05 * before
     assert np.abs(w[new.boundary_nodes("wall"), 0]).max() < 1e-12  # slip wall: v . n = 0
     assert np.abs(w[new.boundary_nodes("bottom"), 1]).max() < 1e-12
+
+
+def test_the_walk_from_a_hint_finds_the_cells_the_search_finds():
+    """`locate` with a start cell per point (D166's remap: the same cell of the moved mesh)
+    walks across faces; it must find what the centroid search finds, also for points many
+    cells from their start and for the slit's doubled nodes."""
+    from tankfsi.fuel.transfer import bilinear, locate
+
+    case, mesh, x, new, kept = remeshed()
+    cells = np.asarray(mesh.cells)
+    rng = np.random.default_rng(1)
+    which = rng.integers(0, len(cells), 3000)
+    w = rng.random((3000, 4))
+    targets = np.einsum("ka,kad->kd", w / w.sum(axis=1, keepdims=True), x[cells[which]])
+    hint = (which + rng.integers(-40, 40, len(which))) % len(cells)
+    for found in (locate(x, cells, targets), locate(x, cells, targets, hint=hint)):
+        cell, xi = found
+        at = np.einsum("ka,kad->kd", bilinear(xi), x[cells[cell]])
+        np.testing.assert_allclose(at, targets, atol=1e-12)

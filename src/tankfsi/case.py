@@ -242,6 +242,14 @@ class Numerics(Section):
     smoothing: Literal["courant", "every_step", "never"] = Field(
         "courant", description="when to smooth the ALE mesh ('courant' = paper, Eq. (38))"
     )
+    smoothing_event: Literal["ale_step", "remap"] = Field(
+        "ale_step", description="how a smoothing event moves the fuel state (D166): "
+        "'ale_step' = the paper's, one ALE step with the mesh velocity of the whole jump; "
+        "'remap' = the step on the Lagrangian mesh of (S1), then the state transferred to the "
+        "smoothed mesh (L2 projection; axisymmetric model)")
+    smoothing_courant_limit: float | None = Field(
+        None, gt=0, description="largest node move of one smoothing event in local cells; "
+        "the rest follows over the next steps (D36; None = the whole event at once)")
     remeshing: Literal["auto", "never"] = Field(
         "auto", description="when smoothing cannot keep the fuel mesh valid, mesh the fuel "
         "domain anew and transfer the solution (D125): 'auto' = when the min scaled Jacobian "

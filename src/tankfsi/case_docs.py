@@ -28,7 +28,8 @@ SOURCES = {
     "load.gravity": "D2", "numerics.end_time": "Sec. 4 (60 ms)",
     "numerics.time_step": "Eqs. (37)-(38)", "numerics.peak_flow_velocity": "Sec. 4 (10 m/s)",
     "numerics.eps_T": "Eq. (38), Sec. 4", "numerics.eps_S": "Eq. (39), Sec. 4",
-    "numerics.smoothing": "Sec. 3.3", "numerics.coupling": "Fig. 3 / issue 5",
+    "numerics.smoothing": "Sec. 3.3", "numerics.smoothing_event": "D166",
+    "numerics.smoothing_courant_limit": "D36", "numerics.coupling": "Fig. 3 / issue 5",
     "numerics.structure_model": "Eq. (16) / issue 3",
 }
 

@@ -9,7 +9,11 @@ One call of `ALEMotion.step` per time step:
        the free surface is shifted to restore the initial fuel volume, Eq. (36);
        mesh velocity v_hat = (x^F - x^c)/dt; the quality monitor refuses a mesh about to fold
        (D35) or with a cell collapsing without folding (D160).
-Decisions D30-D36, D160 in docs/decisions.md.
+With `event="remap"` (D166) a smoothing event is not an ALE step: the step runs on the
+Lagrangian mesh x^0 of (S1) with v_hat = (x^0 - x^c)/dt, and the update carries the smoothed
+x^F (`MeshUpdate.remap_points`) to which the fuel solver transfers its state afterwards, so
+the convective velocity s = v* - v_hat of Eq. (13) never holds the jump x^F - x^0.
+Decisions D30-D36, D160, D166 in docs/decisions.md.
 """
 
 from __future__ import annotations
@@ -115,6 +119,9 @@ class ALEMotion:
         distance from the wall) or 'arc_length' (along the surface curve, the rule before D140).
     max_smoothing_courant: if set, a smoothing event moves no node by more than this many
         local cell sizes (the rest follows at the next steps, D36); None = the paper's.
+    event: 'ale_step' (the paper's: the event's jump is in the step's mesh velocity) or
+        'remap' (D166: the step on the (S1) mesh, the state then remapped to x^F; an event
+        whose (S1) mesh is at the inversion limit falls back to 'ale_step').
     quality_trigger: also smooth when the min scaled Jacobian falls below this fraction of its
         initial value (1 for our rectangular cells) (D33; 0 = off).
     inversion_limit: refuse a mesh whose min scaled Jacobian is at or below it (D35).
@@ -132,7 +139,13 @@ class ALEMotion:
                  quality_trigger: float = 0.6, inversion_limit: float = 0.05,
                  collapse_limit: float = 0.05, max_iterations: int = 50,
                  boundary_curve: str = "cubic",
-                 max_smoothing_courant: float | None = None, surface_spacing: str = "chord"):
+                 max_smoothing_courant: float | None = None, surface_spacing: str = "chord",
+                 event: str = "ale_step"):
+        if event not in ("ale_step", "remap"):
+            raise ValueError(f"event must be 'ale_step' or 'remap', got {event!r}")
+        if event == "remap" and mesh.space.cell_type != "quad":
+            raise ValueError("smoothing_event = 'remap' (D166) has the axisymmetric (quad) "
+                             "transfer only")
         self.measures = measures_for(mesh.space.cell_type)
         self.vertical = mesh.space.vertical
         self.cells = np.ascontiguousarray(mesh.cells, dtype=np.int64)
@@ -143,6 +156,7 @@ class ALEMotion:
         self.inversion_limit = inversion_limit
         self.collapse_limit = collapse_limit
         self.max_smoothing_courant = max_smoothing_courant
+        self.event = event
         initial = np.ascontiguousarray(mesh.points, dtype=float)
         self._columns = column_fractions(self.roles, initial[:, self.vertical])
         self.initial_volume = self.measures.volume(initial, self.cells)
@@ -191,6 +205,7 @@ class ALEMotion:
         dv, now = self.correct_volume(x)
         trigger = self.smoothing_trigger(now)
         iterations, shift, courant, smoothed, rejected = 0, 0.0, 0.0, False, False
+        step_points, remap = x, None  # remap: the smoothed x^F of a D166 event
         if trigger:
             moved, unsmoothed = x.copy(), now
             iterations, shift, courant = self.smooth(x)  # (S2)
@@ -207,6 +222,8 @@ class ALEMotion:
             else:
                 dv += dv_smoothing
                 self.smoothing_events += 1
+                if self.event == "remap" and unsmoothed.min_scaled_jacobian > self.inversion_limit:
+                    step_points, remap = moved, x  # D166: step on x^0, then remap to x^F
         if now.min_scaled_jacobian <= self.inversion_limit:
             raise self._inversion_error(points, x, now, trigger)
         if now.h_min <= self.collapse_limit * self.initial_h_min:
@@ -215,7 +232,10 @@ class ALEMotion:
             log.info("ALE smoothing (%s): %d iterations, largest shift %.3g m (%.2f local "
                      "cells), volume change corrected %.3g m^3, min scaled Jacobian %.3f",
                      trigger, iterations, shift, courant, dv, now.min_scaled_jacobian)
-        return MeshUpdate(points=x, mesh_velocity=(x - points) / dt, smoothed=smoothed,
+        if remap is None:
+            step_points = x  # the final mesh (smoothed, or the (S1) one kept by D35)
+        return MeshUpdate(points=step_points, mesh_velocity=(step_points - points) / dt,
+                         smoothed=smoothed, remap_points=remap,
                          iterations=iterations, volume_correction=dv,
                          min_scaled_jacobian=now.min_scaled_jacobian, trigger=trigger,
                          critical_time_step=now.h_min / self.signal_speed,
@@ -339,4 +359,5 @@ def motion_for_case(case, mesh: FuelMesh, wall_slip: bool | None = None) -> ALEM
     wall_slip defaults to `numerics.wall_slip`."""
     n = case.numerics
     return ALEMotion(mesh, n, wall_slip=n.wall_slip if wall_slip is None else wall_slip,
-                     sound_speed=case.fuel.sound_speed)
+                     sound_speed=case.fuel.sound_speed,
+                     max_smoothing_courant=n.smoothing_courant_limit, event=n.smoothing_event)

@@ -8,6 +8,8 @@
 5. velocity: F (v^{n+1} - v^n) / dt = -A v^n + G p - L v^{n+1/2}
              - (dt/2) (Q v^{n+1/2} + R p - S) + Gamma + b_V                  Eq. (31)
    then the nodal wall constraints with v_wall^{n+1} (Eq. (26a)).
+6. after a smoothing event done as a remap (D166; `MeshUpdate.remap_points`): v^{n+1}, v^n and
+   p^{n+1/2} transferred from the (S1) mesh the step ran on to the smoothed one (`remap`).
 
 The steps are separate methods so that the coupling can solve step 4 together with the
 structure: `predict` (1-3), `pressure_rhs` / `solve_pressure` (4) with a given wall
@@ -35,8 +37,11 @@ from .operators import (F_lumped, H_element_matrices, PressureTerms, momentum_te
                         pressure_terms, vorticity)
 from .pressure import PressureSolver, SolveInfo, pressure_rhs
 from .sparsity import NodalPattern
+from .transfer import interpolate_nodal, project_l2
 from .wall_motion import WallMotion, wall_acceleration
 
+REMAP_OUTSIDE = 0.1  # D166: a smoothed free-surface node may lie this far (reference
+#   co-ordinates) outside the (S1) cells' straight edges (it is on the cubic curve, D30)
 BodyForce = Callable[[float, np.ndarray], np.ndarray]  # (t, x_q (nc, nq, dim)) -> g (nc, nq, dim)
 
 
@@ -88,6 +93,15 @@ class Prediction:
 
 
 @dataclass
+class Remap:
+    """What the remap of a smoothing event (D166) started from: the (S1) mesh the step ran on
+    and v^{n+1} on it (so that energy budgets can tell the remap from the step)."""
+
+    points: np.ndarray
+    v: np.ndarray
+
+
+@dataclass
 class StepReport:
     t: float
     dt: float
@@ -121,6 +135,9 @@ class FuelSolver:
         zero = np.zeros_like(x0)
         self.state = FuelState(0.0, x0.copy(), zero.copy(), zero.copy(), np.zeros(len(x0)))
         self.timings: dict[str, float] = defaultdict(float)  # seconds per phase, cumulative
+        self.remap_transfer = "l2"  # D166: 'l2' (project_l2) or 'nodal' (interpolate_nodal)
+        self.last_remap: Remap | None = None  # of the last step, None if it had none
+        self._wall_velocity = None  # v_wall of the last constraints (level n for the remap)
 
     @contextmanager
     def _phase(self, name: str):
@@ -182,11 +199,48 @@ class FuelSolver:
     def correct(self, pred: Prediction, p: np.ndarray) -> np.ndarray:
         with self._phase("velocity update"):
             v_new = self.velocity_update(pred, p)
-            self.constraints.apply(v_new, self.wall.velocity(pred.t + pred.dt),
-                                   pred.facets.normal)
+            v_wall = self.wall.velocity(pred.t + pred.dt)
+            self.constraints.apply(v_new, v_wall, pred.facets.normal)
         st = self.state
         self.state = FuelState(pred.t + pred.dt, pred.mesh.points, v_new, st.v, p)
-        return v_new
+        self.last_remap = None
+        if pred.mesh.remap_points is not None:
+            with self._phase("remap"):
+                self.remap(pred.mesh.remap_points, v_wall, pred.t + 0.5 * pred.dt)
+        self._wall_velocity = np.array(v_wall, copy=True)
+        return self.state.v
+
+    def remap(self, target: np.ndarray, v_wall: np.ndarray, t_pressure: float) -> None:
+        """The state moved to the mesh `target` (same cells) after a smoothing event (D166):
+        v^{n+1} and v^n by the L2 projection (`project_l2`, its kinetic-energy error second
+        order in the projection error) or the Q1 interpolant (`remap_transfer = 'nodal'`),
+        nodes that do not move keeping their values (the wetted walls under no-slip, so the
+        wall loads are untouched); p^{n+1/2} by the Q1 interpolant with the Dirichlet values
+        at the Dirichlet nodes; then the wall constraints of each level on the new mesh."""
+        st, cells, space = self.state, self.mesh.cells, self.mesh.space
+        still = np.all(target == st.points, axis=1)
+        kept = np.where(still, np.arange(len(target)), -1)
+        node_cell = np.zeros(len(target), dtype=np.int64)  # a cell of each node, tried first
+        node_cell[cells.ravel()] = np.repeat(np.arange(len(cells)), cells.shape[1])
+        both = np.concatenate([st.v, st.v_prev], axis=1)  # one search for both levels
+        if self.remap_transfer == "l2":
+            both = project_l2(st.points, cells, both, target, cells, kept, space,
+                              outside=REMAP_OUTSIDE, same_cells=True)
+        else:
+            both = interpolate_nodal(st.points, cells, both, target, kept, REMAP_OUTSIDE,
+                                     hint=node_cell)
+        dim = st.v.shape[1]
+        v, v_prev = np.ascontiguousarray(both[:, :dim]), np.ascontiguousarray(both[:, dim:])
+        p = interpolate_nodal(st.points, cells, st.p, target, kept, REMAP_OUTSIDE,
+                              hint=node_cell)
+        dirichlet = self.pboundary.dirichlet
+        p[dirichlet] = self.pboundary.dirichlet_values(t_pressure, target)[dirichlet]
+        normal = facet_quadrature(target, self.mesh.facets, space).normal
+        self.constraints.apply(v, v_wall, normal)
+        previous = self._wall_velocity
+        self.constraints.apply(v_prev, v_wall if previous is None else previous, normal)
+        self.last_remap = Remap(st.points, st.v)
+        self.state = FuelState(st.t, target.copy(), v, v_prev, p)
 
     def step(self, dt: float) -> StepReport:
         pred = self.predict(dt)

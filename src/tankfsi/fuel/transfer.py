@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 from scipy.sparse.linalg import spsolve
 from scipy.spatial import cKDTree
 
@@ -33,21 +34,25 @@ CORNERS = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
 INSIDE_TOLERANCE = 1e-8  # reference co-ordinates beyond +-1 still taken as inside (round-off)
 
 
-def interpolate_nodal(old_points, old_cells, values, new_points, kept) -> np.ndarray:
+def interpolate_nodal(old_points, old_cells, values, new_points, kept,
+                      outside: float = INSIDE_TOLERANCE, hint=None) -> np.ndarray:
     """Nodal `values` (n_old, ...) of the old quad mesh at the new nodes; `kept[i]` is the old
-    node that new node i is (-1: a new node, interpolated in the old cell that holds it)."""
+    node that new node i is (-1: a new node, interpolated in the old cell that holds it;
+    `outside`, `hint` (an old cell to try first for each new node): see `locate`)."""
     out = np.empty((len(new_points),) + values.shape[1:])
     own = kept >= 0
     out[own] = values[kept[own]]
     todo = np.flatnonzero(~own)
     if len(todo):
-        cell, xi = locate(old_points, old_cells, new_points[todo])
+        cell, xi = locate(old_points, old_cells, new_points[todo], outside=outside,
+                          hint=None if hint is None else hint[todo])
         out[todo] = np.einsum("ka,ka...->k...", bilinear(xi), values[old_cells[cell]])
     return out
 
 
 def project_l2(old_points, old_cells, values, new_points, new_cells, kept, space: Space,
-               points: int = 4) -> np.ndarray:
+               points: int = 4, outside: float = INSIDE_TOLERANCE,
+               same_cells: bool = False) -> np.ndarray:
     """Nodal `values` of the old quad mesh on the new one by the L2 (Galerkin) projection,
     int N_a (v_new - v_old) dV = 0 for every new node a that is not kept, the kept nodes
     holding their own values (D128). The old field is read at a points x points Gauss rule of
@@ -60,7 +65,8 @@ def project_l2(old_points, old_cells, values, new_points, new_cells, kept, space
     _, weight, xq, _ = kernels.geometry(np.ascontiguousarray(new_points, dtype=float),
                                         np.ascontiguousarray(new_cells, dtype=np.int64),
                                         ref.dphi, ref.phi, ref.weights, space.axisymmetric)
-    cell, xi = locate(old_points, old_cells, xq.reshape(-1, 2))
+    hint = np.repeat(np.arange(len(new_cells)), len(ref.weights)) if same_cells else None
+    cell, xi = locate(old_points, old_cells, xq.reshape(-1, 2), outside=outside, hint=hint)
     flat = values.reshape(len(values), -1)
     at_q = np.einsum("ka,kaj->kj", bilinear(xi), flat[old_cells[cell]])
     at_q = at_q.reshape(len(new_cells), len(ref.weights), -1)
@@ -88,16 +94,33 @@ def bilinear(xi: np.ndarray) -> np.ndarray:
     return 0.25 * (1 + xi[:, None, 0] * CORNERS[:, 0]) * (1 + xi[:, None, 1] * CORNERS[:, 1])
 
 
-def locate(points, cells, targets, candidates: int = 12) -> tuple[np.ndarray, np.ndarray]:
+def locate(points, cells, targets, candidates: int = 12, outside: float = INSIDE_TOLERANCE,
+           hint=None) -> tuple[np.ndarray, np.ndarray]:
     """The cell holding each target point and the point's reference co-ordinates in it: the
     nearest cells by centroid, each inverted by Newton (only for the points not yet found);
-    the best fit where none holds it to INSIDE_TOLERANCE is refused."""
-    tree = cKDTree(points[cells].mean(axis=1))
-    _, near = tree.query(targets, k=min(candidates, len(cells)))
-    near = near.reshape(len(targets), -1)
+    the best fit where none holds it to `outside` (reference co-ordinates beyond +-1) is
+    refused, a fit within it is taken at the nearest point of that cell (a node on a curved
+    boundary just outside the old cells' straight edges, D166). `hint`: a cell per target to
+    try first (the same cell of a moved mesh with the old connectivity); the search runs for
+    the targets it does not hold."""
     best = np.full(len(targets), np.inf)
     cell = np.zeros(len(targets), dtype=np.int64)
     xi = np.zeros((len(targets), 2))
+    if hint is not None:
+        cell, xi, best = _walk(np.ascontiguousarray(points, dtype=float),
+                               np.ascontiguousarray(cells, dtype=np.int64),
+                               face_neighbours(cells), np.ascontiguousarray(targets, dtype=float),
+                               np.ascontiguousarray(hint, dtype=np.int64), INSIDE_TOLERANCE,
+                               WALK_STEPS)
+        search = np.flatnonzero(best > INSIDE_TOLERANCE)
+    else:
+        search = np.arange(len(targets))
+    if not len(search):
+        return cell, np.clip(xi, -1.0, 1.0)
+    tree = cKDTree(points[cells].mean(axis=1))
+    _, near_s = tree.query(targets[search], k=min(candidates, len(cells)))
+    near = np.zeros((len(targets), near_s.reshape(len(search), -1).shape[1]), dtype=np.int64)
+    near[search] = near_s.reshape(len(search), -1)
     for j in range(near.shape[1]):
         todo = np.flatnonzero(best > INSIDE_TOLERANCE)
         if not len(todo):
@@ -107,10 +130,88 @@ def locate(points, cells, targets, candidates: int = 12) -> tuple[np.ndarray, np
         better = miss < best[todo]
         k = todo[better]
         best[k], cell[k], xi[k] = miss[better], near[k, j], guess[better]
-    if (best > INSIDE_TOLERANCE).any():
+    if (best > outside).any():
         worst = int(np.argmax(best))
         raise ValueError(f"point {targets[worst]} lies in no cell of the old mesh")
     return cell, np.clip(xi, -1.0, 1.0)
+
+
+WALK_STEPS = 64  # cells a walk of `locate` crosses before the search takes over
+
+
+def face_neighbours(cells: np.ndarray) -> np.ndarray:
+    """(n_cells, 4) the cell across face k (local nodes k, k+1: eta = -1, xi = +1, eta = +1,
+    xi = -1 of CORNERS), -1 on the boundary (and across a slit, whose nodes are doubled)."""
+    n = len(cells)
+    a, b = cells, np.roll(cells, -1, axis=1)
+    lo, hi = np.minimum(a, b).ravel(), np.maximum(a, b).ravel()
+    owner, face = np.repeat(np.arange(n), 4), np.tile(np.arange(4), n)
+    order = np.lexsort((hi, lo))
+    same = (lo[order][1:] == lo[order][:-1]) & (hi[order][1:] == hi[order][:-1])
+    i, j = order[:-1][same], order[1:][same]
+    out = np.full((n, 4), -1, dtype=np.int64)
+    out[owner[i], face[i]] = owner[j]
+    out[owner[j], face[j]] = owner[i]
+    return out
+
+
+@njit(cache=True)
+def _reference(points, cell, tx, ty):
+    """Reference co-ordinates of (tx, ty) in one quad, Newton from the centre."""
+    x0, y0 = points[cell[0], 0], points[cell[0], 1]
+    x1, y1 = points[cell[1], 0], points[cell[1], 1]
+    x2, y2 = points[cell[2], 0], points[cell[2], 1]
+    x3, y3 = points[cell[3], 0], points[cell[3], 1]
+    xi = eta = 0.0
+    for _ in range(20):
+        n0, n1 = 0.25 * (1 - xi) * (1 - eta), 0.25 * (1 + xi) * (1 - eta)
+        n2, n3 = 0.25 * (1 + xi) * (1 + eta), 0.25 * (1 - xi) * (1 + eta)
+        rx = tx - (n0 * x0 + n1 * x1 + n2 * x2 + n3 * x3)
+        ry = ty - (n0 * y0 + n1 * y1 + n2 * y2 + n3 * y3)
+        a = 0.25 * ((1 - eta) * (x1 - x0) + (1 + eta) * (x2 - x3))  # d x / d xi
+        c = 0.25 * ((1 - eta) * (y1 - y0) + (1 + eta) * (y2 - y3))
+        b = 0.25 * ((1 - xi) * (x3 - x0) + (1 + xi) * (x2 - x1))  # d x / d eta
+        d = 0.25 * ((1 - xi) * (y3 - y0) + (1 + xi) * (y2 - y1))
+        det = a * d - b * c
+        if det == 0.0:
+            return np.inf, np.inf
+        dxi, deta = (d * rx - b * ry) / det, (a * ry - c * rx) / det
+        xi += dxi
+        eta += deta
+        if abs(dxi) + abs(deta) < 1e-14:
+            break
+        if abs(xi) > 1e3 or abs(eta) > 1e3:
+            return np.inf, np.inf
+    return xi, eta
+
+
+@njit(cache=True)
+def _walk(points, cells, neighbours, targets, start, tolerance, max_steps):
+    """For each target, from its start cell across the face its reference co-ordinates point
+    through until a cell holds it: (cell, xi (k, 2), miss = max|xi| - 1 of the last cell)."""
+    n = targets.shape[0]
+    cell_out = np.empty(n, dtype=np.int64)
+    xi_out = np.empty((n, 2))
+    miss_out = np.empty(n)
+    for k in range(n):
+        c = start[k]
+        xi = eta = np.inf
+        miss = np.inf
+        for _ in range(max_steps):
+            xi, eta = _reference(points, cells[c], targets[k, 0], targets[k, 1])
+            miss = max(abs(xi), abs(eta)) - 1.0
+            if not miss > tolerance:  # inside (or a nan, refused below)
+                break
+            if abs(xi) >= abs(eta):
+                face = 1 if xi > 0 else 3
+            else:
+                face = 2 if eta > 0 else 0
+            if neighbours[c, face] < 0:
+                break
+            c = neighbours[c, face]
+        cell_out[k], xi_out[k, 0], xi_out[k, 1] = c, xi, eta
+        miss_out[k] = miss if miss == miss else np.inf
+    return cell_out, xi_out, miss_out
 
 
 def inverse_bilinear(X: np.ndarray, target: np.ndarray, iterations: int = 12) -> np.ndarray:

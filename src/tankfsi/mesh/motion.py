@@ -27,6 +27,9 @@ class MeshUpdate:
     smoothing_courant: float = 0.0  # largest |x^F - x^0| / (local cell size): the convective
     #   Courant number that the smoothing adds through v* - v_hat (D36)
     smoothing_rejected: bool = False  # the smoothing would have folded a cell (D35)
+    remap_points: np.ndarray | None = None  # a smoothing event done as a remap (D166): the
+    #   step runs on `points` (the Lagrangian mesh of (S1), volume-corrected) with the mesh
+    #   velocity of (S1) only; the fuel state is then transferred to these smoothed positions
 
 
 class MeshMotion(Protocol):
