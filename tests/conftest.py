@@ -27,3 +27,17 @@ def restart_copy(run: Path, tmp_path: Path, step: int, every: int) -> Path:
                                       "--checkpoint-every", str(every), "--quiet"])
     assert result.exit_code == 0, result.output
     return copy
+
+
+@pytest.fixture(scope="module")
+def quick_model(request):
+    """The quick case's model after 30 steps (one per test module that asks for it)."""
+    from tankfsi.case import load_case
+    from tankfsi.model import build_model
+    from tankfsi.timeloop import advance, next_time_step
+
+    case = load_case(request.config.rootpath / "cases" / "quick.toml")
+    model = build_model(case)
+    for _ in range(30):
+        advance(model, next_time_step(model, case.numerics.end_time))
+    return model

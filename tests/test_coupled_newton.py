@@ -9,21 +9,10 @@ acceleration (v^n - v^{n-1})/dt, which carries no such part."""
 from dataclasses import replace
 
 import numpy as np
-import pytest
 
-from tankfsi.case import load_case
 from tankfsi.coupling.refresh import CostRefresh
-from tankfsi.model import build_model, model_state, reset_caches, restore_state
+from tankfsi.model import model_state, reset_caches, restore_state
 from tankfsi.timeloop import advance, next_time_step
-
-
-@pytest.fixture(scope="module")
-def quick_model(request):
-    case = load_case(request.config.rootpath / "cases" / "quick.toml")
-    model = build_model(case)
-    for _ in range(30):
-        advance(model, next_time_step(model, case.numerics.end_time))
-    return model
 
 
 def _step(model, snapshot, perturb=None):

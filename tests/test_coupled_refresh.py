@@ -14,7 +14,6 @@ how fast it converges, not to what (D187, D188).
 from dataclasses import replace
 
 import numpy as np
-import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from threadpoolctl import threadpool_limits
@@ -74,15 +73,6 @@ def test_anderson_converges_to_the_solution_with_a_stale_lu():
     assert mixed < plain
     for z in (z_plain, z_mixed):
         assert np.abs(z - exact).max() <= 1e-8 * np.abs(exact).max()
-
-
-@pytest.fixture(scope="module")
-def quick_model(request):
-    case = load_case(request.config.rootpath / "cases" / "quick.toml")
-    model = build_model(case)
-    for _ in range(30):
-        advance(model, next_time_step(model, case.numerics.end_time))
-    return model
 
 
 def test_an_lu_of_another_time_step_converges_to_the_same_solution(quick_model):
