@@ -234,3 +234,20 @@ def test_the_corner_bound_of_a_boundary_loop():
     for start in range(5):
         loop = np.roll(np.arange(5), start)
         assert np.isclose(corner_bound(spike, loop), 0.5)
+
+
+def test_restart_right_before_a_remap_event_repeats_the_continuous_run(tmp_path):
+    """D166: with `smoothing_event = 'remap'` the quick case's one smoothing event is at step
+    88; restarted from the checkpoint of step 87, the event's remap needs the wall velocity of
+    level n, which the checkpoint holds: the history of the continuous run to 1e-10 of each
+    column's largest value (without it the restart differed by 3e-6)."""
+    full = _run(tmp_path / "remap", "--set", "numerics.smoothing_event=remap",
+                "--checkpoint-every", "29")
+    log = (full / "run.log").read_text()
+    assert "t = 0.0088 s: ALE smoothing" in log  # the event follows the step-87 checkpoint
+    copy = restart_copy(full, tmp_path / "from87", step=87, every=29)
+    a, b = read_history(full / "history.csv"), read_history(copy / "history.csv")
+    assert len(a["time_s"]) == len(b["time_s"])
+    for column in a:
+        x, y = np.array(a[column]), np.array(b[column])
+        assert np.abs(x - y).max() <= 1e-10 * np.abs(x).max(), column

@@ -162,6 +162,9 @@ def model_state(model: Model) -> dict[str, np.ndarray]:
     times, velocities = zip(*model.wall.levels)
     out = {"fuel_t": st.t, "fuel_points": st.points, "fuel_v": st.v, "fuel_v_prev": st.v_prev,
            "fuel_p": st.p, "wall_t": np.array(times), "wall_v": np.stack(velocities)}
+    previous = getattr(model.fuel, "wall_velocity_prev", None)  # the remap's level n (D166)
+    if previous is not None:
+        out["fuel_v_wall_prev"] = previous
     return out | _remesh_state(model) | {f"structure_{k}": v
                                          for k, v in model.partner.snapshot().items()}
 
@@ -198,6 +201,8 @@ def restore_state(model: Model, data: dict) -> None:
     model.fuel.state = FuelState(float(data["fuel_t"]), data["fuel_points"].copy(),
                                  data["fuel_v"].copy(), data["fuel_v_prev"].copy(),
                                  data["fuel_p"].copy())
+    if "fuel_v_wall_prev" in data:
+        model.fuel.wall_velocity_prev = data["fuel_v_wall_prev"].copy()
     model.partner.restore({k[len("structure_"):]: v for k, v in data.items()
                            if k.startswith("structure_")})
     model.wall.levels = list(zip(data["wall_t"], data["wall_v"]))

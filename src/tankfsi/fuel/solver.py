@@ -137,7 +137,9 @@ class FuelSolver:
         self.timings: dict[str, float] = defaultdict(float)  # seconds per phase, cumulative
         self.remap_transfer = "l2"  # D166: 'l2' (project_l2) or 'nodal' (interpolate_nodal)
         self.last_remap: Remap | None = None  # of the last step, None if it had none
-        self._wall_velocity = None  # v_wall of the last constraints (level n for the remap)
+        # v_wall of the last step's constraints: level n for the remap of v^n (D166); kept in
+        # checkpoints (`model.model_state`) so that a restart remaps as the run did
+        self.wall_velocity_prev: np.ndarray | None = None
 
     @contextmanager
     def _phase(self, name: str):
@@ -207,7 +209,7 @@ class FuelSolver:
         if pred.mesh.remap_points is not None:
             with self._phase("remap"):
                 self.remap(pred.mesh.remap_points, v_wall, pred.t + 0.5 * pred.dt)
-        self._wall_velocity = np.array(v_wall, copy=True)
+        self.wall_velocity_prev = np.array(v_wall, copy=True)
         return self.state.v
 
     def remap(self, target: np.ndarray, v_wall: np.ndarray, t_pressure: float) -> None:
@@ -237,7 +239,7 @@ class FuelSolver:
         p[dirichlet] = self.pboundary.dirichlet_values(t_pressure, target)[dirichlet]
         normal = facet_quadrature(target, self.mesh.facets, space).normal
         self.constraints.apply(v, v_wall, normal)
-        previous = self._wall_velocity
+        previous = self.wall_velocity_prev
         self.constraints.apply(v_prev, v_wall if previous is None else previous, normal)
         self.last_remap = Remap(st.points, st.v)
         self.state = FuelState(st.t, target.copy(), v, v_prev, p)
