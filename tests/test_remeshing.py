@@ -251,3 +251,23 @@ def test_restart_right_before_a_remap_event_repeats_the_continuous_run(tmp_path)
     for column in a:
         x, y = np.array(a[column]), np.array(b[column])
         assert np.abs(x - y).max() <= 1e-10 * np.abs(x).max(), column
+
+
+def test_a_failed_remap_stops_the_run_with_its_summary(tmp_path, monkeypatch):
+    """D148: when the remap of a smoothing event cannot place a node of the smoothed mesh
+    (here forced: the transfer refuses every point), the run stops with a message naming
+    `smoothing_event`, exit code 4, and keeps its summary (status 'diverged', the record up to
+    the step before the event)."""
+    import tankfsi.fuel.solver as solver
+
+    def refuse(*args, **kwargs):
+        raise ValueError("point [0.1 0.9] lies in no cell of the old mesh")
+
+    monkeypatch.setattr(solver, "project_l2", refuse)
+    out = tmp_path / "remap"
+    result = CliRunner().invoke(app, ["run", str(CASES / "quick.toml"), "-o", str(out),
+                                      "--quiet", "--set", "numerics.smoothing_event=remap"])
+    assert result.exit_code == 4, result.output
+    assert "smoothing_event" in result.output and "lies in no cell" in result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "diverged" and 0.008 < summary["run"]["end_time_s"] < 0.0089

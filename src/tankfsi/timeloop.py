@@ -27,6 +27,7 @@ from .ale import MeshInversionError
 from .case import Case
 from .coupling.schemes import CouplingDiverged
 from .fuel import TimeStepContext, time_step
+from .fuel.solver import RemapError
 from .mesh.remesh import RemeshError
 from .model import Model, update_target_volume
 from .remeshing import RemeshEvent, RemeshRule, remesh_model
@@ -212,6 +213,10 @@ def _run_steps(model: Model, end_time: float, stops: list[float],
                                                  f"invert ({err})", advice=False)) from None
         except (ConvergenceError, FloatingPointError, np.linalg.LinAlgError) as err:
             raise RunDiverged(divergence_message(model, t + dt, str(err))) from None
+        except RemapError as err:  # D148: stop with the summary kept, name the way out
+            raise RunDiverged(divergence_message(
+                model, t + dt, f"{err}; numerics.smoothing_event = 'ale_step' (the paper's "
+                "event) avoids the remap", advice=False)) from None
         check_state(model, info.t)
         check_dry_baffles(info.t)
         check_top(info.t)

@@ -92,6 +92,10 @@ class Prediction:
     facets: FacetQuadrature  # all boundary facets of the new mesh
 
 
+class RemapError(ValueError):
+    """The remap of a smoothing event (D166) could not carry the state to the smoothed mesh."""
+
+
 @dataclass
 class Remap:
     """What the remap of a smoothing event (D166) started from: the (S1) mesh the step ran on
@@ -225,16 +229,20 @@ class FuelSolver:
         node_cell = np.zeros(len(target), dtype=np.int64)  # a cell of each node, tried first
         node_cell[cells.ravel()] = np.repeat(np.arange(len(cells)), cells.shape[1])
         both = np.concatenate([st.v, st.v_prev], axis=1)  # one search for both levels
-        if self.remap_transfer == "l2":
-            both = project_l2(st.points, cells, both, target, cells, kept, space,
-                              outside=REMAP_OUTSIDE, same_cells=True)
-        else:
-            both = interpolate_nodal(st.points, cells, both, target, kept, REMAP_OUTSIDE,
-                                     hint=node_cell)
+        try:
+            if self.remap_transfer == "l2":
+                both = project_l2(st.points, cells, both, target, cells, kept, space,
+                                  outside=REMAP_OUTSIDE, same_cells=True)
+            else:
+                both = interpolate_nodal(st.points, cells, both, target, kept, REMAP_OUTSIDE,
+                                         hint=node_cell)
+            p = interpolate_nodal(st.points, cells, st.p, target, kept, REMAP_OUTSIDE,
+                                  hint=node_cell)
+        except ValueError as err:  # a smoothed node outside the mesh the step ran on (D148)
+            raise RemapError(f"the smoothing event's remap found no cell of the mesh the step "
+                             f"ran on for a node of the smoothed mesh ({err})") from None
         dim = st.v.shape[1]
         v, v_prev = np.ascontiguousarray(both[:, :dim]), np.ascontiguousarray(both[:, dim:])
-        p = interpolate_nodal(st.points, cells, st.p, target, kept, REMAP_OUTSIDE,
-                              hint=node_cell)
         dirichlet = self.pboundary.dirichlet
         p[dirichlet] = self.pboundary.dirichlet_values(t_pressure, target)[dirichlet]
         normal = facet_quadrature(target, self.mesh.facets, space).normal
