@@ -271,3 +271,27 @@ def test_a_failed_remap_stops_the_run_with_its_summary(tmp_path, monkeypatch):
     assert "smoothing_event" in result.output and "lies in no cell" in result.output
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "diverged" and 0.008 < summary["run"]["end_time_s"] < 0.0089
+
+
+def test_an_unforeseen_error_keeps_the_summary(tmp_path, monkeypatch):
+    """D149: an error the time loop does not expect (here a RuntimeError raised after the step
+    at 5 ms) still ends the run with summary.json written (status 'failed', the error named,
+    the record up to the step before) and the error passed on to the caller."""
+    import tankfsi.timeloop as loop
+
+    real = loop.check_state
+
+    def fails_after_5_ms(model, t):
+        if t > 0.005:
+            raise RuntimeError("an unforeseen error (test)")
+        return real(model, t)
+
+    monkeypatch.setattr(loop, "check_state", fails_after_5_ms)
+    out = tmp_path / "crash"
+    result = CliRunner().invoke(app, ["run", str(CASES / "quick.toml"), "-o", str(out),
+                                      "--quiet"])
+    assert result.exit_code != 0 and isinstance(result.exception, RuntimeError)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed" and "RuntimeError" in summary["message"]
+    assert 0.005 < summary["run"]["end_time_s"] < 0.0052
+    assert summary["bottom_centre"]["max_displacement_m"] > 0

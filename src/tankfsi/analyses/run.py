@@ -32,4 +32,11 @@ def run_analysis(case: Case, folder: RunFolder, progress=None, checkpoint_every:
     except RunDiverged as err:
         recorder.finish("diverged", str(err), time.perf_counter() - started)
         raise
+    except Exception as err:  # an unforeseen error: keep what the run computed (D149)
+        try:
+            recorder.finish("failed", f"{type(err).__name__}: {err}",
+                            time.perf_counter() - started)
+        except Exception:  # the model may be half-updated: the original error matters
+            pass
+        raise
     return recorder.finish("completed", "", time.perf_counter() - started)
