@@ -176,39 +176,16 @@ def shear_weights(gp, T, W):
 
 
 @njit(cache=True)
-def upper_cholesky(M, n):
-    """M[:n, :n] = U with U^T U = M (U upper triangular; M symmetric, overwritten);
-    returns False if M is not positive definite."""
-    for i in range(n):
-        for j in range(i, n):
-            acc = M[i, j]
-            for k in range(i):
-                acc -= M[k, i] * M[k, j]
-            if j == i:
-                if acc <= 0.0:
-                    return False
-                M[i, i] = math.sqrt(acc)
-            else:
-                M[i, j] = acc / M[i, i]
-    for i in range(n):
-        for j in range(i):
-            M[i, j] = 0.0
-    return True
-
-
-@njit(cache=True)
 def reference_geometry(X, h, E, nu, Xg, Cg, A, Xt, mod):
     """Everything of the reference configuration, once per structure (D130): per element e
-    and Gauss point g the base vectors Xg[e, g] = (X_,xi, X_,eta) and the upper Cholesky
-    factor Cg[e, g] = U (U^T U = J Tm^T Cp Tm, the covariant plane-stress matrix; Cp of
-    `plane_stress` with k = 1, Tm of `strain_transformation`); the upper Cholesky factor A[e]
-    of the shear matrix k G t sum_g J W_g^T W_g (4 x 4, W of `shear_weights`: the shear
-    energy is 1/2 gamma_t . (A^T A) gamma_t in the tying values); the tying base vectors
-    Xt[e, t] = X_,k at tying point t; mod[e] = (sqrt(E t/(1-nu^2)), sqrt(E t^3/(12
-    (1-nu^2))), k_d): the element works on strain rows scaled by these factors (D185).
-    Returns the first element whose matrices are not positive definite, or -1."""
+    and Gauss point g the base vectors Xg[e, g] = (X_,xi, X_,eta) and the covariant
+    plane-stress matrix Cg[e, g] = J Tm^T Cp Tm (Cp of `plane_stress` with k = 1, Tm of
+    `strain_transformation`); the shear matrix A[e] = k G t sum_g J W_g^T W_g (4 x 4, W of
+    `shear_weights`: the shear energy is 1/2 gamma_t . A gamma_t in the tying values); the
+    tying base vectors Xt[e, t] = X_,k at tying point t; mod[e] = (sqrt(E t/(1-nu^2)),
+    sqrt(E t^3/(12 (1-nu^2))), k_d): the element works on strain rows scaled by these
+    factors and by the Cholesky factors of Cg and A (`reference_arrays`, D185)."""
     T, Tm, W, CT = np.zeros((2, 2)), np.zeros((3, 3)), np.zeros((2, 4)), np.zeros((3, 3))
-    bad = -1
     for k in range(X.shape[0]):
         cm, cb, cs = moduli(h[k], E[k], nu[k])
         mod[k, 0], mod[k, 1], mod[k, 2] = math.sqrt(cm), math.sqrt(cb), DRILLING * cb
@@ -226,29 +203,31 @@ def reference_geometry(X, h, E, nu, Xg, Cg, A, Xt, mod):
                 for s in range(3):
                     Cg[k, g, r, s] = J * (Tm[0, r] * CT[0, s] + Tm[1, r] * CT[1, s]
                                           + Tm[2, r] * CT[2, s])
-            if not upper_cholesky(Cg[k, g], 3) and bad < 0:
-                bad = k
             shear_weights(g, T, W)
             for t in range(4):
                 for s in range(4):
                     A[k, t, s] += J * cs * (W[0, t] * W[0, s] + W[1, t] * W[1, s])
-        if not upper_cholesky(A[k], 4) and bad < 0:
-            bad = k
         for t in range(4):
             _combine(TY_DN[t, :, TYING_DIRECTION[t]], X[k], Xt[k, t])
-    return bad
 
 
 def reference_arrays(X, h, E, nu):
-    """(Xg, Cg, A, Xt, mod) of `reference_geometry` for the element coordinates X (n, 4, 3)."""
+    """(Xg, Cg, A, Xt, mod) of `reference_geometry` for the element coordinates X (n, 4, 3),
+    Cg and A replaced by their upper Cholesky factors U (U^T U = the matrix, D185)."""
     n = X.shape[0]
     out = (np.zeros((n, 4, 2, 3)), np.zeros((n, 4, 3, 3)), np.zeros((n, 4, 4)),
            np.zeros((n, 4, 3)), np.zeros((n, 3)))
-    bad = reference_geometry(X, h, E, nu, *out)
-    if bad >= 0:
+    Xg, Cg, A, Xt, mod = out
+    reference_geometry(X, h, E, nu, *out)
+    try:
+        Cg, A = (np.ascontiguousarray(np.swapaxes(np.linalg.cholesky(M), -1, -2))
+                 for M in (Cg, A))
+    except np.linalg.LinAlgError:
+        low = np.minimum(np.linalg.eigvalsh(Cg).min(axis=(1, 2)), np.linalg.eigvalsh(A).min(1))
+        bad = int(np.flatnonzero(~(low > 0))[0])
         raise ShellError(f"shell element {bad}: its stiffness matrices are not positive "
-                         "definite (a degenerate element, or |poisson_ratio| >= 1)")
-    return out
+                         "definite (a degenerate element, or |poisson_ratio| >= 1)") from None
+    return Xg, Cg, A, Xt, mod
 
 
 @njit(cache=True)
