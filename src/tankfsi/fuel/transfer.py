@@ -214,21 +214,19 @@ def _walk(points, cells, neighbours, targets, start, tolerance, max_steps):
     return cell_out, xi_out, miss_out
 
 
-def inverse_bilinear(X: np.ndarray, target: np.ndarray, iterations: int = 12) -> np.ndarray:
-    """Reference co-ordinates (k, 2) of target points (k, 2) in quads X (k, 4, 2), Newton
-    (the 2 x 2 Jacobians inverted in closed form)."""
-    xi = np.zeros((len(target), 2))
-    with np.errstate(all="ignore"):
-        for _ in range(iterations):
-            N = bilinear(xi)
-            dxi = 0.25 * CORNERS[:, 0] * (1 + xi[:, None, 1] * CORNERS[:, 1])
-            deta = 0.25 * CORNERS[:, 1] * (1 + xi[:, None, 0] * CORNERS[:, 0])
-            r = target - np.einsum("ka,kad->kd", N, X)
-            a, c = np.einsum("ka,kad->dk", dxi, X)  # d x / d xi, d z / d xi
-            b, d = np.einsum("ka,kad->dk", deta, X)  # d x / d eta, d z / d eta
-            det = a * d - b * c
-            xi[:, 0] += (d * r[:, 0] - b * r[:, 1]) / det
-            xi[:, 1] += (a * r[:, 1] - c * r[:, 0]) / det
+def inverse_bilinear(X: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Reference co-ordinates (k, 2) of target points (k, 2) in quads X (k, 4, 2): the Newton
+    of `_reference` for each (inf where it fails)."""
+    return _inverse_bilinear(np.ascontiguousarray(X, dtype=float),
+                             np.ascontiguousarray(target, dtype=float))
+
+
+@njit(cache=True)
+def _inverse_bilinear(X, target):
+    corners = np.arange(4)
+    xi = np.empty((target.shape[0], 2))
+    for k in range(target.shape[0]):
+        xi[k, 0], xi[k, 1] = _reference(X[k], corners, target[k, 0], target[k, 1])
     return xi
 
 
